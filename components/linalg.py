@@ -1,0 +1,73 @@
+"""Sparse matrices with one dense rank-one term, A = S + c u uᵀ, solved without forming them.
+
+The mass-centre constraint of the floating frame adds a rank-one term to the panel mass and
+stiffness (M̃ = M_p − m_p²/M C_lᵀ C_l) that would make every matrix dense. Solves use the
+bordered system [[S, u], [uᵀ, −1/c]] [x; s] = [b; 0], which is sparse and non-singular iff A
+is, so S itself may be singular.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+
+@dataclass(frozen=True)
+class RankOneUpdated:
+    """A = S + c u uᵀ with S sparse (n × n), u (n,), c a scalar."""
+
+    sparse: sp.csr_matrix
+    coef: float
+    u: np.ndarray
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.sparse.shape
+
+    def __matmul__(self, x: np.ndarray) -> np.ndarray:
+        return self.sparse @ x + self.coef * np.multiply.outer(self.u, self.u @ x)
+
+    def toarray(self) -> np.ndarray:
+        return self.sparse.toarray() + self.coef * np.outer(self.u, self.u)
+
+    def bordered(self) -> sp.csc_matrix:
+        """[[S, u], [uᵀ, −1/c]]; its Schur complement on the border is A."""
+        u = sp.csr_matrix(self.u.reshape(-1, 1))
+        return sp.bmat([[self.sparse, u], [u.T, sp.csr_matrix([[-1.0 / self.coef]])]],
+                       format="csc")
+
+    def factorize(self) -> Callable[[np.ndarray], np.ndarray]:
+        """A solver b ↦ A⁻¹ b from one sparse LU of the bordered matrix."""
+        if self.coef == 0.0:
+            lu = spla.splu(sp.csc_matrix(self.sparse))
+            return lu.solve
+        lu = spla.splu(self.bordered())
+        n = self.shape[0]
+
+        def solve(b: np.ndarray) -> np.ndarray:
+            rhs = np.concatenate([b, np.zeros((1,) + b.shape[1:], dtype=b.dtype)])
+            return lu.solve(rhs)[:n]
+
+        return solve
+
+    def negative_eigenvalue_count(self) -> int:
+        """Number of negative eigenvalues of A (Sylvester inertia from a symmetric LDLᵀ).
+
+        SuperLU with symmetric ordering and no row pivoting is an LDLᵀ; its U diagonal holds D.
+        The border adds exactly one negative pivot (−1/c) when c > 0, one positive when c < 0.
+        """
+        mat = self.bordered() if self.coef != 0.0 else sp.csc_matrix(self.sparse)
+        try:
+            lu = spla.splu(mat, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                           options={"SymmetricMode": True})
+            symmetric = np.array_equal(lu.perm_r, lu.perm_c)
+        except RuntimeError:          # exactly singular pivot: fall back to the dense route
+            symmetric = False
+        if symmetric:
+            negatives = int(np.sum(lu.U.diagonal() < 0.0))
+        else:
+            negatives = int(np.sum(np.linalg.eigvalsh(mat.toarray()) < 0.0))
+        return negatives - (1 if self.coef > 0.0 else 0)

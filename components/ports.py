@@ -1,0 +1,129 @@
+"""Port tables: the one place where a component's variables are named, typed and given units.
+
+The FMU facades (``fmus/``), the in-process slaves of the orchestrator and the docs are all
+generated from a component's ``PORTS`` tuple, so a name or a unit is written once.
+"""
+from __future__ import annotations
+
+import abc
+import copy
+import math
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+CAUSALITIES = ("parameter", "input", "output")
+TYPES = {"Real": float, "Integer": int, "String": str}
+
+
+@dataclass(frozen=True)
+class Port:
+    """One variable of a component.
+
+    name: FMI structured name; causality: parameter | input | output;
+    unit: SI symbol ("1" for dimensionless, "" for strings); start: default value.
+    """
+
+    name: str
+    causality: str
+    unit: str
+    description: str
+    start: Any
+    type: str = "Real"
+
+    def __post_init__(self):
+        if self.causality not in CAUSALITIES:
+            raise ValueError(f"port {self.name!r}: causality {self.causality!r} not in {CAUSALITIES}")
+        if self.type not in TYPES:
+            raise ValueError(f"port {self.name!r}: type {self.type!r} not in {tuple(TYPES)}")
+
+    @property
+    def variability(self) -> str:
+        """FMI 2 variability: parameters are fixed; Real signals continuous, others discrete."""
+        if self.causality == "parameter":
+            return "fixed"
+        return "continuous" if self.type == "Real" else "discrete"
+
+    def coerce(self, value: Any) -> Any:
+        """Return ``value`` as this port's type, or raise ValueError naming the port and value."""
+        kind = TYPES[self.type]
+        if kind is str:
+            if not isinstance(value, str):
+                raise ValueError(f"{self.name} = {value!r}: expected a string")
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ValueError(f"{self.name} = {value!r}: expected a number [{self.unit}]")
+        if kind is int:
+            if float(value) != int(value):
+                raise ValueError(f"{self.name} = {value!r}: expected an integer")
+            return int(value)
+        value = float(value)
+        if not math.isfinite(value):
+            raise ValueError(f"{self.name} = {value!r}: not a finite number [{self.unit}]")
+        return value
+
+
+class PortedComponent(abc.ABC):
+    """Base of the three components: parameters and inputs checked against ``PORTS``.
+
+    Lifecycle: ``__init__(**parameters)`` → ``initialize(t0)`` → ``step(t, h)`` … ;
+    ``outputs()`` is valid after ``initialize``. ``get_state`` / ``set_state`` copy the whole
+    internal state (numpy arrays included), so a rollback repeats a step bit for bit.
+    """
+
+    PORTS: ClassVar[tuple[Port, ...]] = ()
+
+    def __init__(self, **parameters: Any):
+        self.parameters = self._checked("parameter", parameters, fill=True)
+        self.inputs = {p.name: p.coerce(p.start) for p in self.ports("input")}
+        self.time = 0.0
+
+    @classmethod
+    def ports(cls, causality: str | None = None) -> tuple[Port, ...]:
+        return tuple(p for p in cls.PORTS if causality is None or p.causality == causality)
+
+    @classmethod
+    def port(cls, name: str) -> Port:
+        for p in cls.PORTS:
+            if p.name == name:
+                return p
+        raise KeyError(f"{cls.__name__} has no port {name!r}")
+
+    @classmethod
+    def _checked(cls, causality: str, values: dict, fill: bool) -> dict:
+        known = {p.name: p for p in cls.ports(causality)}
+        unknown = sorted(set(values) - set(known))
+        if unknown:
+            raise ValueError(f"{cls.__name__}: unknown {causality} {unknown[0]!r} "
+                             f"(known: {', '.join(sorted(known))})")
+        out = {n: known[n].coerce(v) for n, v in values.items()}
+        if fill:
+            for n, p in known.items():
+                out.setdefault(n, p.coerce(p.start))
+        return out
+
+    def set_inputs(self, **values: Any) -> None:
+        """Set input ports; a non-finite or unknown input raises ValueError naming it."""
+        self.inputs.update(self._checked("input", values, fill=False))
+
+    @abc.abstractmethod
+    def outputs(self) -> dict[str, Any]:
+        """Current values of every output port, valid from ``initialize`` on."""
+
+    @abc.abstractmethod
+    def initialize(self, t0: float = 0.0) -> None:
+        """Build the model from the parameters and compute the outputs at ``t0`` [s]."""
+
+    @abc.abstractmethod
+    def step(self, t: float, h: float) -> None:
+        """Advance from ``t`` to ``t + h`` [s] with the inputs held as set."""
+
+    def get_state(self) -> dict:
+        """A deep copy of everything that evolves (inputs, time and internal arrays)."""
+        return copy.deepcopy({k: v for k, v in vars(self).items() if k not in self._static_attrs()})
+
+    def set_state(self, state: dict) -> None:
+        vars(self).update(copy.deepcopy(state))
+
+    def _static_attrs(self) -> set[str]:
+        """Attributes that never change after construction (not copied by ``get_state``)."""
+        return {"parameters"}

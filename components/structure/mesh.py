@@ -1,0 +1,104 @@
+"""The panel mesh: nodes, elements and the DOF numbering of the two joint models.
+
+The panel spans x ∈ [−Lx/2, Lx/2] (roll, nx sub-panels) and y ∈ [−Ly/2, Ly/2] (pitch, ny
+sub-panels), centred on the panel mass centre. Each sub-panel is split into e × e elements
+(``elements_per_subpanel``); tethers hang from the sub-panel corners only.
+
+Joint models (Section 5, Fig. 20):
+- ``continuous``: every mesh node carries one [w, φx, φy], shared by all elements meeting there.
+- ``pinned``: sub-panels are joined by pins at their corners: w at a sub-panel corner is
+  shared, every other DOF (corner rotations, and with e > 1 the sub-panel's own edge and
+  interior nodes) belongs to one sub-panel.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from components.structure.params import StructureParams
+
+DOFS_PER_NODE = 3  # w, φx, φy
+
+
+@dataclass(frozen=True)
+class PanelMesh:
+    """Index arrays of the mesh; element matrices are assembled over ``element_dofs``."""
+
+    element_size: float          # a = b [m]
+    x_nodes: np.ndarray          # (NEx + 1,) mesh-node x [m]
+    y_nodes: np.ndarray          # (NEy + 1,) mesh-node y [m]
+    element_origin: np.ndarray   # (n_elem, 2) corner (0, 0) of each element [m]
+    element_dofs: np.ndarray     # (n_elem, 12) global DOFs in the element's DOF order
+    n_dofs: int
+    tether_index: np.ndarray     # (nx + 1, ny + 1, 2) mesh-node (i, j) of each tether node
+    tether_w_dofs: np.ndarray    # (nx + 1, ny + 1) global w DOF of each tether node
+
+    @property
+    def n_elements(self) -> int:
+        return len(self.element_dofs)
+
+    @property
+    def tether_x(self) -> np.ndarray:
+        """(nx + 1,) x of the tether nodes [m]."""
+        return self.x_nodes[self.tether_index[:, 0, 0]]
+
+    @property
+    def tether_y(self) -> np.ndarray:
+        """(ny + 1,) y of the tether nodes [m]."""
+        return self.y_nodes[self.tether_index[0, :, 1]]
+
+
+def build_mesh(params: StructureParams) -> PanelMesh:
+    """Mesh of ``params.nx × params.ny`` sub-panels, each ``elements_per_subpanel``² elements."""
+    e, nx, ny = params.elements_per_subpanel, params.nx, params.ny
+    a = params.subpanel_size / e
+    nex, ney = nx * e, ny * e
+    x = -params.size_x / 2.0 + a * np.arange(nex + 1)
+    y = -params.size_y / 2.0 + a * np.arange(ney + 1)
+
+    # element (p, q) in the mesh, its four nodes in the element's order (0,0),(1,0),(1,1),(0,1)
+    p, q = np.meshgrid(np.arange(nex), np.arange(ney), indexing="ij")
+    p, q = p.ravel(), q.ravel()
+    corner_i = np.stack([p, p + 1, p + 1, p], axis=1)
+    corner_j = np.stack([q, q, q + 1, q + 1], axis=1)
+    origin = np.stack([x[p], y[q]], axis=1)
+
+    if params.joints == "continuous":
+        node = corner_i * (ney + 1) + corner_j
+        dofs = (DOFS_PER_NODE * node[:, :, None] + np.arange(DOFS_PER_NODE)).reshape(-1, 12)
+        n_dofs = DOFS_PER_NODE * (nex + 1) * (ney + 1)
+        ti, tj = np.meshgrid(np.arange(nx + 1) * e, np.arange(ny + 1) * e, indexing="ij")
+        tether_w = DOFS_PER_NODE * (ti * (ney + 1) + tj)
+    else:
+        dofs, n_dofs, tether_w = _pinned_dofs(corner_i, corner_j, p // e, q // e, e, nx, ny)
+        ti, tj = np.meshgrid(np.arange(nx + 1) * e, np.arange(ny + 1) * e, indexing="ij")
+    return PanelMesh(a, x, y, origin, dofs, int(n_dofs), np.stack([ti, tj], axis=-1), tether_w)
+
+
+def _pinned_dofs(corner_i, corner_j, sub_i, sub_j, e, nx, ny):
+    """DOFs of the pinned model: shared w at sub-panel corners, all else per sub-panel."""
+    n_corner = (nx + 1) * (ny + 1)
+    corner_w = np.arange(n_corner).reshape(nx + 1, ny + 1)   # global DOFs 0 … n_corner − 1
+    # inside a sub-panel: (e + 1)² local nodes × 3 DOFs, minus the 4 corner w's shared above
+    local_i, local_j = corner_i - sub_i[:, None] * e, corner_j - sub_j[:, None] * e
+    local_node = local_i * (e + 1) + local_j
+    per_sub = DOFS_PER_NODE * (e + 1) ** 2
+    local_dof = DOFS_PER_NODE * local_node[:, :, None] + np.arange(DOFS_PER_NODE)
+
+    is_corner = np.zeros(per_sub, dtype=bool)
+    for ci in (0, e):
+        for cj in (0, e):
+            is_corner[DOFS_PER_NODE * (ci * (e + 1) + cj)] = True
+    own = np.cumsum(~is_corner) - 1                        # index among a sub-panel's own DOFs
+    n_own = int((~is_corner).sum())
+    sub = sub_i * ny + sub_j
+    dofs = n_corner + sub[:, None, None] * n_own + own[local_dof]
+    # corner w's: global corner node of local corner (ci, cj)
+    at_corner = is_corner[local_dof]
+    gi = sub_i[:, None, None] + (local_i[:, :, None] // e)
+    gj = sub_j[:, None, None] + (local_j[:, :, None] // e)
+    gi, gj = np.broadcast_to(gi, local_dof.shape), np.broadcast_to(gj, local_dof.shape)
+    dofs = np.where(at_corner, corner_w[gi, gj], dofs)
+    n_dofs = n_corner + nx * ny * n_own
+    return dofs.reshape(-1, 12), n_dofs, corner_w

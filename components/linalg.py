@@ -30,6 +30,10 @@ class RankOneUpdated:
     def __matmul__(self, x: np.ndarray) -> np.ndarray:
         return self.sparse @ x + self.coef * np.multiply.outer(self.u, self.u @ x)
 
+    def restrict(self, index: np.ndarray) -> "RankOneUpdated":
+        """The block A[index][:, index] (still sparse plus rank one)."""
+        return RankOneUpdated(self.sparse[index][:, index].tocsr(), self.coef, self.u[index])
+
     def toarray(self) -> np.ndarray:
         return self.sparse.toarray() + self.coef * np.outer(self.u, self.u)
 

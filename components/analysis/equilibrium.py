@@ -72,41 +72,60 @@ class Equilibrium:
 
 
 def solve_equilibrium(model: FloatingFrameModel, delta_T: float = 0.0,
+                      attitude: np.ndarray | None = None,
                       max_iterations: int = 200) -> Equilibrium:
-    """Static equilibrium at a uniform top–bottom temperature difference ``delta_T`` [K]."""
+    """Static equilibrium at a uniform top–bottom temperature difference ``delta_T`` [K].
+
+    With ``attitude`` = (roll, pitch, yaw) [rad] the angles are held there and only the panel
+    is solved for (the Structure component's view); by default they are free.
+    """
     if not np.isfinite(delta_T):
         raise ValueError(f"delta_T = {delta_T!r}: not a finite temperature difference [K]")
+    x_held = np.zeros(model.n_dofs)
+    free = np.arange(model.n_dofs)
+    if attitude is not None:
+        x_held[:N_ATTITUDE] = attitude
+        free = free[N_ATTITUDE:]
     f = model.load(delta_T)
     all_taut = np.ones(model.tethers.stiffness.shape, dtype=bool)
-    stiff_all = model.stiffness(all_taut)
+    stiff_all = model.stiffness(all_taut).restrict(free)
     if stiff_all.negative_eigenvalue_count() > 0:
         raise NoStableEquilibrium(_unstable_message(model))
     precondition = stiff_all.factorize()
     k0 = model.stiffness(~all_taut)
+    f = f - k0 @ x_held                   # the held angles load the panel
     k_tether = model.tethers.stiffness
 
-    def energy(x):
+    def full(x_free):
+        x = x_held.copy()
+        x[free] = x_free
+        return x
+
+    def energy(x_free):
+        x = full(x_free)
         w = np.minimum(model.tether_w(x), 0.0)
-        return 0.5 * x @ (k0 @ x) + 0.5 * np.sum(k_tether * w ** 2) - f @ x
+        return 0.5 * (x - x_held) @ (k0 @ (x - x_held)) + 0.5 * np.sum(k_tether * w ** 2) \
+            - f @ (x - x_held)
 
-    def gradient(x):
-        g = k0 @ x - f
+    def gradient(x_free):
+        x = full(x_free)
+        g = k0 @ (x - x_held) - f
         g[model.tether_dofs] += (k_tether * np.minimum(model.tether_w(x), 0.0)).ravel()
-        return g
+        return g[free]
 
-    x, taut = np.zeros(model.n_dofs), all_taut
+    x, taut = np.zeros(free.size), all_taut
     for iteration in range(1, max_iterations + 1):
-        stiff = model.stiffness(taut)
-        x_new = stiff.factorize()(f)
-        taut_new = model.tether_w(x_new) < 0.0
+        stiff = model.stiffness(taut).restrict(free)
+        x_new = stiff.factorize()(f[free])
+        taut_new = model.tether_w(full(x_new)) < 0.0
         if np.array_equal(taut_new, taut):
             if stiff.negative_eigenvalue_count() > 0:
                 raise NoStableEquilibrium(
                     f"the equilibrium with {int(taut.sum())} taut tethers is a saddle, not a "
                     f"minimum of the potential energy (delta_T = {delta_T} K)")
-            return Equilibrium(model, float(delta_T), x_new, taut, iteration)
+            return Equilibrium(model, float(delta_T), full(x_new), taut, iteration)
         x = _line_search(x, x_new - x, energy, gradient, precondition)
-        taut = model.tether_w(x) < 0.0
+        taut = model.tether_w(full(x)) < 0.0
     raise NoStableEquilibrium(f"the slack iteration did not settle in {max_iterations} steps "
                               f"(delta_T = {delta_T} K, last taut count {int(taut.sum())})")
 

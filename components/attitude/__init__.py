@@ -1,0 +1,1 @@
+"""Nonlinear rigid-body attitude relative to the orbital frame (gravity gradient + coupling torque)."""

@@ -1,0 +1,120 @@
+"""Attitude component: rigid-body Euler angles relative to the orbital frame under a torque input."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..environment.orbit import CircularOrbit
+from ..frames import dcm_BO, euler321_rates_from_body_rate
+from ..ports import Port, PortedComponent
+from ..structure.params import StructureParams
+from .dynamics import euler_accelerations, frame_rate_B, propagate, state_from_euler_rates
+
+_IX, _IY, _IZ = StructureParams().rigid_inertia
+_LEO_RATE = CircularOrbit.from_altitude(500e3).rate
+# relative slack on the triangle inequality, so a flat lamina (Izz = Ixx + Iyy exactly in
+# arithmetic) is not rejected for a rounding error
+_TRIANGLE_SLACK = 1e-12
+# |t - time| [s] relative to max(1, |t|) accepted as the same communication point
+_TIME_TOLERANCE = 1e-9
+
+_AXES = ("roll", "pitch", "yaw")
+
+
+class Attitude(PortedComponent):
+    """3-2-1 Euler angles of the rigid system relative to O, driven by gravity gradient and torque.
+
+    The state is (Euler angles, omega_BI_B), integrated by fixed-step RK4 with at most
+    ``max_substep`` per substep; the inputs are held over a step. The ``*_acceleration`` outputs
+    are evaluated at the current state and the current inputs (direct feedthrough of
+    ``torque_*`` and ``orbit_rate``).
+    """
+
+    PORTS = (
+        Port("Ixx", "parameter", "kg m2", "Principal moment of inertia about x_B (roll)", _IX),
+        Port("Iyy", "parameter", "kg m2", "Principal moment of inertia about y_B (pitch)", _IY),
+        Port("Izz", "parameter", "kg m2", "Principal moment of inertia about z_B (yaw)", _IZ),
+        *(Port(f"{a}0", "parameter", "rad", f"Initial {a} angle (3-2-1, B relative to O)", 0.0)
+          for a in _AXES),
+        *(Port(f"{a}_rate0", "parameter", "rad/s", f"Initial {a} Euler-angle rate", 0.0)
+          for a in _AXES),
+        Port("max_substep", "parameter", "s", "Longest RK4 substep", 1.0),
+        *(Port(f"torque_{ax}", "input", "N m", f"Coupling torque about {ax}_B", 0.0)
+          for ax in "xyz"),
+        Port("orbit_rate", "input", "rad/s", "Orbital rate n (start: 500 km LEO)", _LEO_RATE),
+        *(Port(a, "output", "rad", f"{a} angle (3-2-1, B relative to O)", 0.0) for a in _AXES),
+        *(Port(f"{a}_rate", "output", "rad/s", f"{a} Euler-angle rate", 0.0) for a in _AXES),
+        *(Port(f"{a}_acceleration", "output", "rad/s2",
+               f"{a} Euler-angle second derivative at the current state and inputs", 0.0)
+          for a in _AXES),
+    )
+
+    def __init__(self, **parameters):
+        super().__init__(**parameters)
+        p = self.parameters
+        moments = (p["Ixx"], p["Iyy"], p["Izz"])
+        _check_inertia(moments)
+        if p["max_substep"] <= 0.0:
+            raise ValueError(f"max_substep = {p['max_substep']!r} s: must be > 0")
+        self.inertia = np.diag(moments)
+        self.x = None
+
+    def _static_attrs(self) -> set[str]:
+        return super()._static_attrs() | {"inertia"}
+
+    def initialize(self, t0: float = 0.0) -> None:
+        p = self.parameters
+        euler = [p[f"{a}0"] for a in _AXES]
+        rates = [p[f"{a}_rate0"] for a in _AXES]
+        self.x = state_from_euler_rates(euler, rates, self._orbit_rate())
+        self.time = float(t0)
+
+    def step(self, t: float, h: float) -> None:
+        self._check_initialized()
+        if abs(t - self.time) > _TIME_TOLERANCE * max(1.0, abs(t)):
+            raise ValueError(f"step from t = {t!r} s, but the state is at {self.time!r} s")
+        if not (math.isfinite(h) and h > 0.0):
+            raise ValueError(f"step size h = {h!r} s: must be finite and > 0")
+        self.x = propagate(self.x, h, self.parameters["max_substep"], self.inertia,
+                           self._orbit_rate(), self._torque())
+        self.time = float(t) + float(h)
+
+    def outputs(self) -> dict[str, float]:
+        self._check_initialized()
+        euler = self.x[:3]
+        omega_BO = self.x[3:] - frame_rate_B(dcm_BO(euler), self._orbit_rate())
+        rates = euler321_rates_from_body_rate(euler, omega_BO)
+        accelerations = euler_accelerations(self.x, self.inertia, self._orbit_rate(),
+                                            self._torque())
+        out = {a: float(v) for a, v in zip(_AXES, euler)}
+        out.update({f"{a}_rate": float(v) for a, v in zip(_AXES, rates)})
+        out.update({f"{a}_acceleration": float(v) for a, v in zip(_AXES, accelerations)})
+        return out
+
+    def _torque(self) -> np.ndarray:
+        return np.array([self.inputs[f"torque_{ax}"] for ax in "xyz"])
+
+    def _orbit_rate(self) -> float:
+        n = self.inputs["orbit_rate"]
+        if n < 0.0:
+            raise ValueError(f"orbit_rate = {n!r} rad/s: must be >= 0")
+        return n
+
+    def _check_initialized(self) -> None:
+        if self.x is None:
+            raise RuntimeError("Attitude: call initialize(t0) before step or outputs")
+
+
+def _check_inertia(moments: tuple[float, float, float]) -> None:
+    """Raise ValueError unless the principal moments [kg m²] can belong to a rigid body."""
+    names = ("Ixx", "Iyy", "Izz")
+    for name, value in zip(names, moments):
+        if value <= 0.0:
+            raise ValueError(f"{name} = {value!r} kg m2: must be > 0")
+    total = sum(moments)
+    for name, value in zip(names, moments):
+        others = total - value
+        if value > others * (1.0 + _TRIANGLE_SLACK):
+            raise ValueError(f"{name} = {value!r} kg m2 exceeds the sum of the other two "
+                             f"moments ({others!r} kg m2): no rigid body has these inertias")

@@ -1,0 +1,1 @@
+"""Circular orbit and the panel's top-bottom temperature difference over the orbit."""

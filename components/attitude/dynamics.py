@@ -14,8 +14,7 @@ import math
 
 import numpy as np
 
-from ..frames import (body_rate_from_euler321_rates, dcm_BO, euler321_accelerations,
-                      euler321_rates_from_body_rate)
+from ..frames import SINGULAR_COS_PITCH, body_rate_from_euler321_rates, dcm_BO
 
 
 def gravity_gradient_torque(inertia: np.ndarray, c3: np.ndarray, orbit_rate: float) -> np.ndarray:
@@ -38,50 +37,6 @@ def frame_rate_B(dcm: np.ndarray, orbit_rate: float) -> np.ndarray:
     return -orbit_rate * dcm[:, 1]
 
 
-def attitude_derivatives(x: np.ndarray, inertia: np.ndarray, orbit_rate: float,
-                         torque_B: np.ndarray) -> np.ndarray:
-    """dx/dt of the state x = [roll, pitch, yaw, omega_BI_B].
-
-    Parameters
-    ----------
-    x : ndarray, shape (6,)
-        Euler angles [rad] and omega_BI_B [rad/s].
-    inertia : ndarray, shape (3, 3)
-        J in B [kg m²].
-    orbit_rate : float
-        n [rad/s].
-    torque_B : ndarray, shape (3,)
-        External torque about the mass centre in B [N m].
-
-    Returns
-    -------
-    ndarray, shape (6,)
-        Euler-angle rates [rad/s] and omega_dot_BI_B [rad/s²].
-    """
-    euler, omega = x[:3], x[3:]
-    dcm = dcm_BO(euler)
-    omega_BO = omega - frame_rate_B(dcm, orbit_rate)
-    torque = (gravity_gradient_torque(inertia, dcm[:, 2], orbit_rate) + torque_B
-              - np.cross(omega, inertia @ omega))
-    return np.concatenate((euler321_rates_from_body_rate(euler, omega_BO),
-                           np.linalg.solve(inertia, torque)))
-
-
-def euler_accelerations(x: np.ndarray, inertia: np.ndarray, orbit_rate: float,
-                        torque_B: np.ndarray) -> np.ndarray:
-    """Second derivatives of (roll, pitch, yaw) [rad/s²] at state x under ``torque_B`` [N m].
-
-    With d[BO]/dt = −[omega_BO ×][BO] and n constant, omega_dot_BO_B = omega_dot_BI_B +
-    omega_BO_B × omega_OI_B; ``frames.euler321_accelerations`` turns that into Euler terms.
-    """
-    euler, omega = x[:3], x[3:]
-    dcm = dcm_BO(euler)
-    omega_OI = frame_rate_B(dcm, orbit_rate)
-    omega_BO = omega - omega_OI
-    dx = attitude_derivatives(x, inertia, orbit_rate, torque_B)
-    return euler321_accelerations(euler, dx[:3], dx[3:] + np.cross(omega_BO, omega_OI))
-
-
 def state_from_euler_rates(euler, euler_rates, orbit_rate: float) -> np.ndarray:
     """State x [rad, rad/s] from Euler angles [rad] and Euler-angle rates [rad/s] relative to O."""
     euler = np.asarray(euler, dtype=float)
@@ -90,27 +45,74 @@ def state_from_euler_rates(euler, euler_rates, orbit_rate: float) -> np.ndarray:
     return np.concatenate((euler, omega))
 
 
-def rk4_step(x: np.ndarray, dt: float, inertia: np.ndarray, orbit_rate: float,
-             torque_B: np.ndarray) -> np.ndarray:
-    """One classical fourth-order Runge–Kutta step of length ``dt`` [s] with constant inputs."""
-    k1 = attitude_derivatives(x, inertia, orbit_rate, torque_B)
-    k2 = attitude_derivatives(x + 0.5 * dt * k1, inertia, orbit_rate, torque_B)
-    k3 = attitude_derivatives(x + 0.5 * dt * k2, inertia, orbit_rate, torque_B)
-    k4 = attitude_derivatives(x + dt * k3, inertia, orbit_rate, torque_B)
-    return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+def euler_angle_accelerations(euler, euler_rates, inertia: np.ndarray, orbit_rate: float,
+                              torque_B) -> np.ndarray:
+    """θ̈ = F(θ, θ̇, τ) [rad/s²]: Euler's equation as a second-order ODE in 3-2-1 angles.
 
-
-def propagate(x: np.ndarray, duration: float, max_substep: float, inertia: np.ndarray,
-              orbit_rate: float, torque_B: np.ndarray) -> np.ndarray:
-    """Advance x over ``duration`` [s] in ceil(duration / max_substep) equal RK4 substeps.
-
-    The substep count depends only on the arguments, so equal inputs give bitwise equal results.
+    ω_BO = E(θ) θ̇, ω_OI = −n c2, ω = ω_BO + ω_OI; J ω̇ = τ_gg + τ − ω × J ω;
+    ω̇_BO = ω̇ + ω_BO × ω_OI (n constant); θ̈ = E⁻¹ (ω̇_BO − Ė θ̇). Principal axes (J diagonal).
+    Written on scalars: it is the inner loop of every attitude step.
     """
-    substeps = max(1, math.ceil(duration / max_substep))
-    dt = duration / substeps
-    for _ in range(substeps):
-        x = rk4_step(x, dt, inertia, orbit_rate, torque_B)
-    return x
+    roll, pitch, yaw = euler
+    droll, dpitch, dyaw = euler_rates
+    jx, jy, jz = inertia[0, 0], inertia[1, 1], inertia[2, 2]
+    sr, cr, sp, cp = math.sin(roll), math.cos(roll), math.sin(pitch), math.cos(pitch)
+    sy, cy = math.sin(yaw), math.cos(yaw)
+    # columns 2 and 3 of [BO] = R1(roll) R2(pitch) R3(yaw)
+    c2 = (cp * sy, cr * cy + sr * sp * sy, -sr * cy + cr * sp * sy)
+    c3 = (-sp, sr * cp, cr * cp)
+    # ω_BO = E θ̇
+    bx = droll - dyaw * sp
+    by = dpitch * cr + dyaw * sr * cp
+    bz = -dpitch * sr + dyaw * cr * cp
+    n = orbit_rate
+    ox, oy, oz = -n * c2[0], -n * c2[1], -n * c2[2]
+    wx, wy, wz = bx + ox, by + oy, bz + oz
+    g = 3.0 * n * n
+    tx = g * (jz - jy) * c3[1] * c3[2] + torque_B[0] - (jz - jy) * wy * wz
+    ty = g * (jx - jz) * c3[2] * c3[0] + torque_B[1] - (jx - jz) * wz * wx
+    tz = g * (jy - jx) * c3[0] * c3[1] + torque_B[2] - (jy - jx) * wx * wy
+    # ω̇_BO − Ė θ̇
+    rx = tx / jx + (by * oz - bz * oy) + dyaw * cp * dpitch
+    ry = (ty / jy + (bz * ox - bx * oz) + dpitch * sr * droll
+          - dyaw * (cr * cp * droll - sr * sp * dpitch))
+    rz = (tz / jz + (bx * oy - by * ox) + dpitch * cr * droll
+          + dyaw * (sr * cp * droll + cr * sp * dpitch))
+    if abs(cp) < SINGULAR_COS_PITCH:
+        raise ValueError(f"pitch = {pitch!r} rad: 3-2-1 Euler angles are singular at ±π/2")
+    ddyaw = (ry * sr + rz * cr) / cp
+    return np.array([rx + ddyaw * sp, ry * cr - rz * sr, ddyaw])
+
+
+# Newmark average acceleration, the same scheme as the panel (components/structure/dynamics.py)
+NEWMARK_GAMMA, NEWMARK_BETA = 0.5, 0.25
+_FIXED_POINT_TOL = 1e-15      # relative change of θ̈ that ends the implicit iteration
+_FIXED_POINT_MAX = 100
+
+
+def newmark_step(euler, rates, accelerations, dt: float, inertia: np.ndarray, orbit_rate: float,
+                 torque_B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One implicit Newmark step of ``dt`` [s]: θ̈ at the end of the step satisfies
+    θ̈ = F(θ, θ̇, τ) there, with τ [N m] held over the step.
+
+    Solved by fixed-point iteration on θ̈, which contracts by about γ n dt + β (ω dt)² (≈ 3e-3
+    at 5 s); a step too long to contract raises ValueError.
+    """
+    g, b = NEWMARK_GAMMA, NEWMARK_BETA
+    theta_p = euler + dt * rates + (0.5 - b) * dt * dt * accelerations
+    rate_p = rates + (1.0 - g) * dt * accelerations
+    a = accelerations
+    scale = np.max(np.abs(a)) + orbit_rate ** 2 * 1e-12
+    for _ in range(_FIXED_POINT_MAX):
+        a_new = euler_angle_accelerations(theta_p + b * dt * dt * a, rate_p + g * dt * a,
+                                          inertia, orbit_rate, torque_B)
+        change = np.max(np.abs(a_new - a))
+        a = a_new
+        scale = max(scale, np.max(np.abs(a)))
+        if change <= _FIXED_POINT_TOL * scale:
+            return theta_p + b * dt * dt * a, rate_p + g * dt * a, a
+    raise ValueError(f"attitude step dt = {dt!r} s too long: the implicit iteration does not "
+                     f"converge (use a smaller max_substep)")
 
 
 def jacobi_integral(x: np.ndarray, inertia: np.ndarray, orbit_rate: float) -> float:

@@ -6,10 +6,9 @@ import math
 import numpy as np
 
 from ..environment.orbit import CircularOrbit
-from ..frames import dcm_BO, euler321_rates_from_body_rate
 from ..ports import Port, PortedComponent
 from ..structure.params import StructureParams
-from .dynamics import euler_accelerations, frame_rate_B, propagate, state_from_euler_rates
+from .dynamics import euler_angle_accelerations, newmark_step, state_from_euler_rates
 
 _IX, _IY, _IZ = StructureParams().rigid_inertia
 _LEO_RATE = CircularOrbit.from_altitude(500e3).rate
@@ -25,10 +24,10 @@ _AXES = ("roll", "pitch", "yaw")
 class Attitude(PortedComponent):
     """3-2-1 Euler angles of the rigid system relative to O, driven by gravity gradient and torque.
 
-    The state is (Euler angles, omega_BI_B), integrated by fixed-step RK4 with at most
-    ``max_substep`` per substep; the inputs are held over a step. The ``*_acceleration`` outputs
-    are evaluated at the current state and the current inputs (direct feedthrough of
-    ``torque_*`` and ``orbit_rate``).
+    The state is (θ, θ̇, θ̈) in 3-2-1 Euler angles, integrated by implicit Newmark (average
+    acceleration, the panel's scheme) in equal sub-steps of at most ``max_substep``; the torque
+    is held over a step and the equation is enforced at the end of each sub-step. The
+    ``*_acceleration`` outputs are the state's θ̈ (no direct feedthrough of the inputs).
     """
 
     PORTS = (
@@ -39,14 +38,14 @@ class Attitude(PortedComponent):
           for a in _AXES),
         *(Port(f"{a}_rate0", "parameter", "rad/s", f"Initial {a} Euler-angle rate", 0.0)
           for a in _AXES),
-        Port("max_substep", "parameter", "s", "Longest RK4 substep", 1.0),
+        Port("max_substep", "parameter", "s", "Longest Newmark sub-step", 5.0),
         *(Port(f"torque_{ax}", "input", "N m", f"Coupling torque about {ax}_B", 0.0)
           for ax in "xyz"),
         Port("orbit_rate", "input", "rad/s", "Orbital rate n (start: 500 km LEO)", _LEO_RATE),
         *(Port(a, "output", "rad", f"{a} angle (3-2-1, B relative to O)", 0.0) for a in _AXES),
         *(Port(f"{a}_rate", "output", "rad/s", f"{a} Euler-angle rate", 0.0) for a in _AXES),
         *(Port(f"{a}_acceleration", "output", "rad/s2",
-               f"{a} Euler-angle second derivative at the current state and inputs", 0.0)
+               f"{a} Euler-angle second derivative (end of the last step)", 0.0)
           for a in _AXES),
     )
 
@@ -58,7 +57,7 @@ class Attitude(PortedComponent):
         if p["max_substep"] <= 0.0:
             raise ValueError(f"max_substep = {p['max_substep']!r} s: must be > 0")
         self.inertia = np.diag(moments)
-        self.x = None
+        self.theta = None      # (3, 3): rows θ [rad], θ̇ [rad/s], θ̈ [rad/s²]
 
     def _static_attrs(self) -> set[str]:
         return super()._static_attrs() | {"inertia"}
@@ -67,8 +66,16 @@ class Attitude(PortedComponent):
         p = self.parameters
         euler = [p[f"{a}0"] for a in _AXES]
         rates = [p[f"{a}_rate0"] for a in _AXES]
-        self.x = state_from_euler_rates(euler, rates, self._orbit_rate())
+        acc = euler_angle_accelerations(np.array(euler, float), np.array(rates, float),
+                                        self.inertia, self._orbit_rate(), self._torque())
+        self.theta = np.array([euler, rates, acc], dtype=float)
         self.time = float(t0)
+
+    @property
+    def x(self) -> np.ndarray:
+        """Rigid-body state [roll, pitch, yaw, omega_BI_B] [rad, rad/s]."""
+        self._check_initialized()
+        return state_from_euler_rates(self.theta[0], self.theta[1], self._orbit_rate())
 
     def step(self, t: float, h: float) -> None:
         self._check_initialized()
@@ -76,17 +83,17 @@ class Attitude(PortedComponent):
             raise ValueError(f"step from t = {t!r} s, but the state is at {self.time!r} s")
         if not (math.isfinite(h) and h > 0.0):
             raise ValueError(f"step size h = {h!r} s: must be finite and > 0")
-        self.x = propagate(self.x, h, self.parameters["max_substep"], self.inertia,
-                           self._orbit_rate(), self._torque())
+        substeps = max(1, math.ceil(h / self.parameters["max_substep"] - 1e-12))
+        theta, rate, acc = self.theta
+        for _ in range(substeps):
+            theta, rate, acc = newmark_step(theta, rate, acc, h / substeps, self.inertia,
+                                            self._orbit_rate(), self._torque())
+        self.theta = np.array([theta, rate, acc])
         self.time = float(t) + float(h)
 
     def outputs(self) -> dict[str, float]:
         self._check_initialized()
-        euler = self.x[:3]
-        omega_BO = self.x[3:] - frame_rate_B(dcm_BO(euler), self._orbit_rate())
-        rates = euler321_rates_from_body_rate(euler, omega_BO)
-        accelerations = euler_accelerations(self.x, self.inertia, self._orbit_rate(),
-                                            self._torque())
+        euler, rates, accelerations = self.theta
         out = {a: float(v) for a, v in zip(_AXES, euler)}
         out.update({f"{a}_rate": float(v) for a, v in zip(_AXES, rates)})
         out.update({f"{a}_acceleration": float(v) for a, v in zip(_AXES, accelerations)})
@@ -102,7 +109,7 @@ class Attitude(PortedComponent):
         return n
 
     def _check_initialized(self) -> None:
-        if self.x is None:
+        if self.theta is None:
             raise RuntimeError("Attitude: call initialize(t0) before step or outputs")
 
 

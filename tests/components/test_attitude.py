@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from components.attitude.dynamics import (euler_accelerations, jacobi_integral,
+from components.attitude.dynamics import (euler_angle_accelerations, jacobi_integral,
                                           state_from_euler_rates)
 from components.attitude.model import Attitude
 from components.environment.orbit import CircularOrbit
@@ -13,9 +13,9 @@ from components.structure.params import StructureParams
 N_LEO = CircularOrbit.from_altitude(500e3).rate
 IX, IY, IZ = StructureParams().rigid_inertia
 K1, K3 = (IY - IZ) / IX, (IY - IX) / IZ
-# fastest libration (coupled roll) ~2e-3 rad/s: with 20 s substeps omega h ~ 0.04, so RK4's
-# relative frequency error (omega h)^4 / 120 is ~2e-8
-SUBSTEP = 20.0
+# fastest libration (coupled roll) ~2e-3 rad/s: with 5 s Newmark substeps omega h ~ 0.01, so
+# the trapezoidal rule's relative frequency error (omega h)^2 / 12 is ~8e-6
+SUBSTEP = 5.0
 
 
 def simulate(duration, h=SUBSTEP, inputs=None, **parameters):
@@ -87,9 +87,10 @@ def test_jacobi_integral_is_conserved_without_torque():
         att.step(k * h, h)
         drift = max(drift, abs(jacobi_integral(att.x, inertia, N_LEO) - e0))
     relative = drift / (e0 - at_rest)
-    # RK4 loses ~(omega h)^6 / 72 of an oscillator's energy per substep: (2e-3 * 20)^6 / 72 *
-    # 570 substeps ~ 3e-8; the nonlinear local error is of the same order: bound 1e-6
-    assert relative < 1e-6, f"Jacobi integral drifted by {relative:.2e} of the libration energy"
+    # Newmark average acceleration conserves a linear oscillator's energy exactly; on the
+    # nonlinear librations its energy error stays bounded at O((omega h)^2) without secular drift:
+    # (2e-3 * 5)^2 = 1e-4 is the bound (measured 3e-6)
+    assert relative < 1e-4, f"Jacobi integral drifted by {relative:.2e} of the libration energy"
 
 
 def test_constant_pitch_torque_gives_the_static_offset():
@@ -173,8 +174,7 @@ def test_linearisation_matches_the_stiffness_and_gyroscopic_matrices_of_physics_
     inertia = np.diag([IX, IY, IZ])
 
     def accelerations(euler, rates):
-        x = state_from_euler_rates(euler, rates, N_LEO)
-        return inertia @ euler_accelerations(x, inertia, N_LEO, np.zeros(3))
+        return inertia @ euler_angle_accelerations(euler, rates, inertia, N_LEO, np.zeros(3))
 
     stiffness, gyroscopic = np.zeros((3, 3)), np.zeros((3, 3))
     eps = 1e-6                     # rad and rad/n: central differences, truncation ~ eps^2

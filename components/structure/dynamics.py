@@ -1,0 +1,133 @@
+"""Implicit time integration of the panel under prescribed attitude motion (Eq. 2, δ rows).
+
+    M̃ δ̈ + C δ̇ + K_δδ(taut) δ = f_δ(δT) − M_δθ θ̈ − G_δθ θ̇ − K_δθ θ,   C = β (K_p + K_t)
+
+Newmark average acceleration (γ = ½, β_N = ¼: unconditionally stable, no numerical damping,
+energy-conserving for the linear undamped system). Each step enforces the equation at its end,
+with the attitude inputs held at their end-of-step values, so a master that iterates the
+attitude to convergence reproduces the monolithic Newmark solution. The taut set is resolved
+inside each step (it must agree with the sign of w at the end of the step); factorisations are
+cached per taut set.
+"""
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from components.linalg import RankOneUpdated
+from components.structure.floating_frame import N_ATTITUDE, FloatingFrameModel
+
+GAMMA, BETA = 0.5, 0.25
+_CACHE_SIZE = 256
+_MAX_SLACK_ITERATIONS = 30
+
+
+@dataclass
+class PanelState:
+    """δ [m, rad], δ̇ [m/s, rad/s], δ̈ [m/s², rad/s²] on the panel DOFs."""
+
+    d: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+
+    def copy(self) -> "PanelState":
+        return PanelState(self.d.copy(), self.v.copy(), self.a.copy())
+
+
+class PanelDynamics:
+    """The δ rows of Eq. (2) with their attitude coupling, stepped by Newmark."""
+
+    def __init__(self, model: FloatingFrameModel, rayleigh_beta: float):
+        self.model, self.rayleigh_beta = model, float(rayleigh_beta)
+        panel, p = np.arange(N_ATTITUDE, model.n_dofs), slice(N_ATTITUDE, None)
+        slack = np.zeros(model.tethers.stiffness.shape, dtype=bool)
+        stiff_free = model.stiffness(slack)
+        self.mass = model.mass.restrict(panel)                 # M̃ (sparse + rank one)
+        self.stiff_free = stiff_free.restrict(panel)           # K_p − 3n² M̃, no tethers
+        self.mass_coupling = model.mass.sparse[p, :N_ATTITUDE].toarray()     # M_δθ
+        self.gyro_coupling = model.gyroscopic[p, :N_ATTITUDE].toarray()      # G_δθ
+        self.stiff_coupling = stiff_free.sparse[p, :N_ATTITUDE].toarray()    # K_δθ
+        self.tether_dofs = model.tether_dofs - N_ATTITUDE
+        self.load_tidal = model.load(0.0)[p]
+        self.load_per_kelvin = model.load(1.0)[p] - self.load_tidal
+        self._factors: OrderedDict[bytes, object] = OrderedDict()
+
+    def _tether_k(self, taut: np.ndarray) -> np.ndarray:
+        return np.where(taut, self.model.tethers.stiffness, 0.0).ravel()
+
+    def _with_tethers(self, matrix_times_x: np.ndarray, taut, x, scale=1.0) -> np.ndarray:
+        matrix_times_x[self.tether_dofs] += scale * self._tether_k(taut) * x[self.tether_dofs]
+        return matrix_times_x
+
+    def damping_times(self, taut: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """C(taut) v = β (K_p + K_t) v [N]; slack tethers add no damping."""
+        return self.rayleigh_beta * self._with_tethers(self.model.K_p @ v, taut, v)
+
+    def stiffness_times(self, taut: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """K_δδ(taut) d [N]."""
+        return self._with_tethers(self.stiff_free @ d, taut, d)
+
+    def external_load(self, delta_T: float, theta, theta_dot, theta_ddot) -> np.ndarray:
+        """f_δ(δT) − M_δθ θ̈ − G_δθ θ̇ − K_δθ θ [N, N m]."""
+        return (self.load_tidal + delta_T * self.load_per_kelvin
+                - self.mass_coupling @ theta_ddot - self.gyro_coupling @ theta_dot
+                - self.stiff_coupling @ theta)
+
+    def coupling_torque(self, state: PanelState) -> np.ndarray:
+        """Generalised force of the panel on the angles, −(M_θδ δ̈ + G_θδ δ̇ + K_θδ δ) [N m].
+
+        M and K are symmetric and G skew, so M_θδ = M_δθᵀ, G_θδ = −G_δθᵀ, K_θδ = K_δθᵀ.
+        """
+        return -(self.mass_coupling.T @ state.a - self.gyro_coupling.T @ state.v
+                 + self.stiff_coupling.T @ state.d)
+
+    def taut(self, d: np.ndarray) -> np.ndarray:
+        """Taut set (nx + 1, ny + 1) of the panel displacement ``d``."""
+        w = d[self.tether_dofs].reshape(self.model.tethers.stiffness.shape)
+        return self.model.tethers.is_taut(w)
+
+    def acceleration(self, d: np.ndarray, v: np.ndarray, load: np.ndarray) -> np.ndarray:
+        """δ̈ = M̃⁻¹ (load − C v − K d) at one instant (the consistent initial acceleration)."""
+        taut = self.taut(d)
+        rhs = load - self.damping_times(taut, v) - self.stiffness_times(taut, d)
+        return self._factor(taut, 0.0)(rhs)
+
+    def _factor(self, taut: np.ndarray, h: float):
+        """Solver of M̃ + γ h C(taut) + β h² K(taut), cached per (taut set, h)."""
+        key = taut.tobytes() + np.float64(h).tobytes()
+        if key in self._factors:
+            self._factors.move_to_end(key)
+            return self._factors[key]
+        c_h, k_h = GAMMA * h * self.rayleigh_beta, BETA * h * h
+        n = self.mass.shape[0]
+        tethers = sp.csr_matrix(((c_h + k_h) * self._tether_k(taut),
+                                 (self.tether_dofs, self.tether_dofs)), shape=(n, n))
+        sparse = self.mass.sparse + c_h * self.model.K_p + k_h * self.stiff_free.sparse + tethers
+        solve = RankOneUpdated(sparse.tocsr(), self.mass.coef + k_h * self.stiff_free.coef,
+                               self.mass.u).factorize()
+        self._factors[key] = solve
+        if len(self._factors) > _CACHE_SIZE:
+            self._factors.popitem(last=False)
+        return solve
+
+    def step(self, state: PanelState, h: float, load: np.ndarray) -> tuple[PanelState, bool]:
+        """Advance one Newmark step of ``h`` [s] under the end-of-step ``load``.
+
+        Returns the new state and whether the taut set settled (False: it still alternated
+        after the iteration cap; the last solution is kept).
+        """
+        d_pred = state.d + h * state.v + (0.5 - BETA) * h * h * state.a
+        v_pred = state.v + (1.0 - GAMMA) * h * state.a
+        taut = self.taut(d_pred)
+        for _ in range(_MAX_SLACK_ITERATIONS):
+            rhs = load - self.damping_times(taut, v_pred) - self.stiffness_times(taut, d_pred)
+            a = self._factor(taut, h)(rhs)
+            d = d_pred + BETA * h * h * a
+            new_taut = self.taut(d)
+            if np.array_equal(new_taut, taut):
+                return PanelState(d, v_pred + GAMMA * h * a, a), True
+            taut = new_taut
+        return PanelState(d, v_pred + GAMMA * h * a, a), False

@@ -1,0 +1,163 @@
+"""Structure component: the tethered panel of Eq. (2) driven by the attitude motion.
+
+Inputs are the Euler angles with their rates and accelerations, the orbit rate and δT; the
+output is the generalised force of the panel on the angles (the coupling torque), plus the
+tether state for recording. Each communication step is split into Newmark sub-steps of at most
+``max_substep``; the inputs are ramped linearly from their previous to their new values, which
+for one sub-step means enforcing the equation at the end of the step with the new inputs.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import fields
+
+import numpy as np
+
+from components.analysis.equilibrium import solve_equilibrium
+from components.analysis.modes import natural_modes, rayleigh_beta
+from components.ports import Port, PortedComponent
+from components.structure.dynamics import PanelDynamics, PanelState
+from components.structure.floating_frame import FloatingFrameModel
+from components.structure.params import StructureParams
+
+_AXES = ("roll", "pitch", "yaw")
+_UNITS = {  # StructureParams field: (unit, description)
+    "bus_mass": ("kg", "Bus mass m_b (a particle)"),
+    "panel_mass": ("kg", "Panel mass m_p"),
+    "subpanel_size": ("m", "Edge of one square sub-panel"),
+    "nx": ("1", "Sub-panels along x (roll)"),
+    "ny": ("1", "Sub-panels along y (pitch)"),
+    "core_height": ("m", "Distance h between the sandwich skins"),
+    "skin_thickness": ("m", "Thickness t of each skin"),
+    "young_modulus": ("Pa", "Young's modulus of the skins"),
+    "poisson_ratio": ("1", "Poisson's ratio of the skins"),
+    "thermal_expansion": ("1/K", "Thermal expansion coefficient of the skins"),
+    "tether_diameter": ("m", "Tether diameter"),
+    "tether_vertical_length": ("m", "Vertical natural length l_v of the tethers"),
+    "tether_young_modulus": ("Pa", "Young's modulus of the tethers"),
+    "joints": ("", "Sub-panel joints: 'continuous' (original) or 'pinned' (Section 5)"),
+    "elements_per_subpanel": ("1", "Plate elements along each sub-panel edge"),
+    "damping_ratio": ("1", "Damping ratio zeta_1 of the first panel-bending mode"),
+}
+_TYPES = {int: "Integer", float: "Real", str: "String"}
+
+
+def _parameter_ports() -> list[Port]:
+    defaults = StructureParams()
+    out = []
+    for f in fields(StructureParams):
+        unit, text = _UNITS[f.name]
+        value = getattr(defaults, f.name)
+        out.append(Port(f.name, "parameter", unit, text, value, _TYPES[type(value)]))
+    return out
+
+
+def port_table(nx: int = 15, ny: int = 14) -> tuple[Port, ...]:
+    """Ports of a Structure on an nx × ny sub-panel grid (the w and tension fields depend on it)."""
+    ports = _parameter_ports() + [
+        Port("max_substep", "parameter", "s", "Longest Newmark sub-step", 5.0),
+        *(Port(a, "input", "rad", f"{a} angle (3-2-1, B relative to O)", 0.0) for a in _AXES),
+        *(Port(f"{a}_rate", "input", "rad/s", f"{a} Euler-angle rate", 0.0) for a in _AXES),
+        *(Port(f"{a}_acceleration", "input", "rad/s2", f"{a} Euler-angle acceleration", 0.0)
+          for a in _AXES),
+        Port("orbit_rate", "input", "rad/s", "Orbital rate n (fixed after initialisation)",
+             1.1067833e-3),
+        Port("temperature_difference", "input", "K", "Panel delta_T = T_top - T_bottom", 0.0),
+        *(Port(f"torque_{ax}", "output", "N m",
+               f"Coupling torque of the panel on the attitude about {ax}_B "
+               "(generalised force on the Euler angles)", 0.0) for ax in "xyz"),
+        Port("max_tension", "output", "N", "Largest tether tension", 0.0),
+        Port("slack_count", "output", "1", "Number of slack tethers", 0, "Integer"),
+        Port("total_tether_force", "output", "N", "Sum of the vertical tether forces", 0.0),
+        Port("unsettled_substeps", "output", "1", "Sub-steps whose taut set did not settle",
+             0, "Integer"),
+    ]
+    for i in range(nx + 1):
+        for j in range(ny + 1):
+            ports.append(Port(f"w[{i},{j}]", "output", "m",
+                              f"Panel displacement toward the bus at tether node ({i},{j})", 0.0))
+    for i in range(nx + 1):
+        for j in range(ny + 1):
+            ports.append(Port(f"tension[{i},{j}]", "output", "N",
+                              f"Tension of the tether at node ({i},{j})", 0.0))
+    return tuple(ports)
+
+
+class Structure(PortedComponent):
+    """Panel FEM + tethers under prescribed attitude motion, Newmark-integrated."""
+
+    PORTS = port_table()
+
+    def __init__(self, **parameters):
+        super().__init__(**parameters)
+        p = dict(self.parameters)
+        self.max_substep = p.pop("max_substep")
+        if not self.max_substep > 0.0:
+            raise ValueError(f"max_substep = {self.max_substep!r} s: must be > 0")
+        self.params = StructureParams(**p)
+        self.dynamics: PanelDynamics | None = None
+        self.state: PanelState | None = None
+        self.previous_inputs: dict | None = None
+        self.unsettled = 0
+
+    def _static_attrs(self) -> set[str]:
+        return super()._static_attrs() | {"params", "dynamics", "max_substep"}
+
+    def _angles(self, inputs: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return tuple(np.array([inputs[f"{a}{s}"] for a in _AXES])
+                     for s in ("", "_rate", "_acceleration"))
+
+    def _load(self, inputs: dict) -> np.ndarray:
+        return self.dynamics.external_load(inputs["temperature_difference"],
+                                           *self._angles(inputs))
+
+    def initialize(self, t0: float = 0.0) -> None:
+        """Build Eq. (2) at the input orbit rate; start at the static equilibrium (Table 2)."""
+        model = FloatingFrameModel(self.params, self.inputs["orbit_rate"])
+        theta = self._angles(self.inputs)[0]
+        eq = solve_equilibrium(model, self.inputs["temperature_difference"], attitude=theta)
+        beta = rayleigh_beta(natural_modes(model, eq, "undamped", count=12),
+                             self.params.damping_ratio)
+        self.dynamics = PanelDynamics(model, beta)
+        d = eq.x[3:].copy()
+        v = np.zeros_like(d)
+        self.state = PanelState(d, v, self.dynamics.acceleration(d, v, self._load(self.inputs)))
+        self.previous_inputs = dict(self.inputs)
+        self.time = float(t0)
+
+    def step(self, t: float, h: float) -> None:
+        if self.dynamics is None:
+            raise RuntimeError("Structure: call initialize(t0) before step")
+        if not (math.isfinite(h) and h > 0.0):
+            raise ValueError(f"step size h = {h!r} s: must be finite and > 0")
+        n_model = self.dynamics.model.n
+        if abs(self.inputs["orbit_rate"] - n_model) > 1e-12 * n_model:
+            raise ValueError(f"orbit_rate = {self.inputs['orbit_rate']!r} rad/s changed after "
+                             f"initialisation ({n_model!r} rad/s): the orbit is circular")
+        substeps = max(1, math.ceil(h / self.max_substep - 1e-12))
+        dt = h / substeps
+        old, new = self.previous_inputs, self.inputs
+        for k in range(1, substeps + 1):
+            s = k / substeps
+            ramp = {name: (1.0 - s) * old[name] + s * new[name] for name in new}
+            self.state, settled = self.dynamics.step(self.state, dt, self._load(ramp))
+            self.unsettled += not settled
+        self.previous_inputs = dict(new)
+        self.time = float(t) + float(h)
+
+    def outputs(self) -> dict:
+        if self.dynamics is None:
+            raise RuntimeError("Structure: call initialize(t0) before outputs")
+        dyn, tethers = self.dynamics, self.dynamics.model.tethers
+        w = self.state.d[dyn.tether_dofs].reshape(tethers.stiffness.shape)
+        tension = tethers.tether_tension(w)
+        out = {f"torque_{ax}": float(v)
+               for ax, v in zip("xyz", dyn.coupling_torque(self.state))}
+        out.update(max_tension=float(tension.max()), slack_count=int((~tethers.is_taut(w)).sum()),
+                   total_tether_force=float(tethers.vertical_force(w).sum()),
+                   unsettled_substeps=int(self.unsettled))
+        for (i, j), value in np.ndenumerate(w):
+            out[f"w[{i},{j}]"] = float(value)
+        for (i, j), value in np.ndenumerate(tension):
+            out[f"tension[{i},{j}]"] = float(value)
+        return out

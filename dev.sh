@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Set-up and entry points from a fresh clone (idempotent):
+#   ./dev.sh main          create .venv if missing, install the project, run the main job
+#   ./dev.sh test [ARGS]   create .venv if missing, install the project with [test], run pytest
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")"
+
+VENV=.venv
+MAIN_SCENARIO=scenarios/paper/fig05_modes_leo.toml
+
+find_python() {
+    local candidate
+    for candidate in python3.13 python3.12 python3.11 python3; do
+        if command -v "$candidate" >/dev/null 2>&1 &&
+            "$candidate" -c 'import sys; sys.exit(sys.version_info < (3, 11))'; then
+            echo "$candidate"
+            return 0
+        fi
+    done
+    echo "dev.sh: Python >= 3.11 not found on PATH" >&2
+    return 1
+}
+
+# Install the project (editable) with the extras "$1"; skipped while pyproject.toml is unchanged.
+install() {
+    local extras=$1 stamp="$VENV/.installed$1"
+    if [[ ! -x $VENV/bin/python ]]; then
+        local python
+        python=$(find_python)
+        "$python" -m venv "$VENV"
+    fi
+    if [[ ! -f $stamp || pyproject.toml -nt $stamp ]]; then
+        "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -e ".$extras"
+        touch "$stamp"
+    fi
+}
+
+case "${1:-}" in
+    main)
+        install ""
+        "$VENV/bin/ssps" run "$MAIN_SCENARIO"
+        ;;
+    test)
+        shift
+        install "[test]"
+        "$VENV/bin/python" -m pytest -q "$@"
+        ;;
+    *)
+        echo "usage: ./dev.sh main | ./dev.sh test [pytest arguments]" >&2
+        exit 2
+        ;;
+esac

@@ -1,0 +1,71 @@
+"""The ``ssps`` command: ``ssps run SCENARIO.toml`` and ``ssps reproduce``.
+
+Exit status: 0 success, 2 bad input (message on stderr, nothing written), 1 a failure during
+the run (message on stderr; ``summary.json`` records it).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import traceback
+from pathlib import Path
+
+from orchestrator.scenario import ScenarioError, load
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+DEFAULT_RESULTS = Path("results")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parse ``argv`` (default: the command line), run the command, return the exit status."""
+    args = _parser().parse_args(argv)
+    try:
+        return args.command(args)
+    except ScenarioError as exc:
+        print(f"ssps: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+def _run(args: argparse.Namespace) -> int:
+    scenario = load(args.scenario, args.set)
+    # Imported after validation: bad input is reported without loading the solvers.
+    from orchestrator.run import execute, results_folder
+
+    out = results_folder(args.out or DEFAULT_RESULTS / scenario.name)
+    try:
+        summary = execute(scenario, out)
+    except Exception:
+        traceback.print_exc()
+        return EXIT_FAILED
+    if "error" in summary:
+        print(f"ssps: {scenario.name}: {summary['error']}", file=sys.stderr)
+        return EXIT_FAILED
+    print(f"ssps: {scenario.name}: results in {out}")
+    return EXIT_OK
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from orchestrator.report import reproduce
+
+    return EXIT_OK if reproduce(args.out or DEFAULT_RESULTS / "reproduce") else EXIT_FAILED
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="ssps", description="Planar space structure on "
+                                     "multi-tethers (Ishimura & Higuchi 2007): statics and modes.")
+    commands = parser.add_subparsers(required=True, metavar="COMMAND")
+    run = commands.add_parser("run", help="run one scenario file")
+    run.add_argument("scenario", type=Path, help="scenario TOML file")
+    run.add_argument("--out", type=Path, help="results folder (default results/<scenario name>)")
+    run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                     help="override a dotted key with a TOML value, e.g. tethers.diameter=2e-4")
+    run.set_defaults(command=_run)
+    reproduce = commands.add_parser("reproduce", help="run every paper scenario and write "
+                                    "report.md against the published numbers")
+    reproduce.add_argument("--out", type=Path, help="folder (default results/reproduce)")
+    reproduce.set_defaults(command=_reproduce)
+    return parser
+
+
+if __name__ == "__main__":
+    sys.exit(main())

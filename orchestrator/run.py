@@ -1,0 +1,156 @@
+"""Run a validated scenario — equilibrium, modes or a sweep — and write its results folder.
+
+Every run writes ``summary.json`` (the public interface, see README), CSV tables and PNG
+figures. A run that finds no stable equilibrium, or fails otherwise, still writes
+``summary.json`` with an ``error`` entry.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from components.analysis import NoStableEquilibrium, build_model, natural_modes, solve_equilibrium
+from orchestrator import figures, tables
+from orchestrator.scenario import Scenario, ScenarioError
+
+DEFINITIONS = ("undamped", "gyroscopic")   # K φ = ω² M φ (the paper's); with G
+OUTPUTS = ("summary.json", "equilibrium_nodes.csv", "modes.csv", "sweep.csv", "deformation.png",
+           "tension.png", "modes_undamped.png", "modes_gyroscopic.png", "sweep.png")
+SHARES = ("roll", "pitch", "yaw", "panel")
+
+
+@dataclass
+class Solution:
+    """One analysed configuration: its equilibrium and modes by definition (maybe none)."""
+
+    equilibrium: Any
+    modes: dict[str, list] = field(default_factory=dict)
+
+
+def solve(scenario: Scenario, with_modes: bool) -> Solution:
+    """Equilibrium of ``scenario`` and, if asked, both kinds of modes, sorted by frequency."""
+    physics = scenario.physics()
+    model = build_model(physics.params, physics.orbit.rate)
+    equilibrium = solve_equilibrium(model, physics.delta_T)
+    if not with_modes:
+        return Solution(equilibrium)
+    count = scenario.values["modes.count"]
+    modes = {d: sorted(natural_modes(model, equilibrium, kind=d, count=count),
+                       key=lambda m: m.frequency_Hz) for d in DEFINITIONS}
+    return Solution(equilibrium, modes)
+
+
+def equilibrium_summary(equilibrium) -> dict[str, Any]:
+    """The equilibrium's figures, ``eq.summary()`` [m, N, rad, counts], as plain Python."""
+    return {k: _plain(v) for k, v in equilibrium.summary().items()}
+
+
+def modes_summary(modes: dict[str, list]) -> dict[str, list[dict]]:
+    """Per definition, the modes as {frequency_Hz, label, shares}, sorted by frequency."""
+    return {d: [{"frequency_Hz": float(m.frequency_Hz), "label": m.label,
+                 "shares": {s: float(m.shares[s]) for s in SHARES}} for m in ms]
+            for d, ms in modes.items()}
+
+
+def results_folder(path: str | Path) -> Path:
+    """Create the results folder ``path`` (call it after all validation) and return it."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ScenarioError(f"--out {path}: exists and is not a folder")
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def execute(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
+    """Run ``scenario`` into the existing folder ``out_dir``; return the summary written.
+
+    Outputs of an earlier run in ``out_dir`` are removed first, so the folder shows this run
+    only. NoStableEquilibrium is recorded as the summary's ``error``; any other exception is
+    recorded too and raised again.
+    """
+    for name in OUTPUTS:
+        (out_dir / name).unlink(missing_ok=True)
+    summary: dict[str, Any] = {
+        "scenario": {"name": scenario.name, "kind": scenario.kind,
+                     "description": scenario.description, "file": str(scenario.path)},
+        "inputs": {k: v for k, v in sorted(scenario.values.items())
+                   if not k.startswith("scenario.")},
+    }
+    physics = scenario.physics()
+    summary["orbit"] = {"radius_m": physics.orbit.radius, "rate_rad_s": physics.orbit.rate}
+    try:
+        summary.update(_RUNNERS[scenario.kind](scenario, out_dir))
+    except NoStableEquilibrium as exc:
+        summary["error"] = _no_equilibrium(exc)
+    except Exception as exc:
+        summary["error"] = f"{type(exc).__name__}: {exc}"
+        raise
+    finally:
+        _write_json(out_dir / "summary.json", summary)
+    return summary
+
+
+def _run_configuration(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
+    with_modes = scenario.kind == "modes"
+    solution = solve(scenario, with_modes)
+    eq = solution.equilibrium
+    tables.write_nodes(eq, out_dir / "equilibrium_nodes.csv")
+    figures.deformation(eq, out_dir / "deformation.png", scenario.description)
+    figures.tension_map(eq, out_dir / "tension.png", scenario.description)
+    out = {"equilibrium": equilibrium_summary(eq)}
+    if with_modes:
+        out["modes"] = modes_summary(solution.modes)
+        tables.write_modes(out["modes"], out_dir / "modes.csv")
+        for definition, modes in solution.modes.items():
+            figures.mode_shapes(modes, eq, out_dir / f"modes_{definition}.png",
+                                f"{scenario.description} — {definition}")
+    return out
+
+
+def _run_sweep(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
+    parameter = scenario.values["sweep.parameter"]
+    with_modes = scenario.values["sweep.analysis"] == "modes"
+    points = []
+    for value, point in scenario.sweep_points():
+        try:
+            solution = solve(point, with_modes)
+        except NoStableEquilibrium as exc:
+            points.append({"value": value, "error": _no_equilibrium(exc)})
+            continue
+        entry = {"value": value, "equilibrium": equilibrium_summary(solution.equilibrium)}
+        if with_modes:
+            entry["modes"] = modes_summary(solution.modes)
+        points.append(entry)
+    sweep = {"parameter": parameter, "values": list(scenario.values["sweep.values"]),
+             "analysis": scenario.values["sweep.analysis"], "points": points}
+    tables.write_sweep(sweep, out_dir / "sweep.csv")
+    figures.sweep(sweep, out_dir / "sweep.png", scenario.description)
+    out: dict[str, Any] = {"sweep": sweep}
+    if all("error" in p for p in points):
+        out["error"] = f"no value of {parameter} has a stable equilibrium"
+    return out
+
+
+_RUNNERS = {"equilibrium": _run_configuration, "modes": _run_configuration, "sweep": _run_sweep}
+
+
+def _no_equilibrium(exc: NoStableEquilibrium) -> str:
+    text = str(exc)
+    return text if text.startswith("no stable equilibrium") else f"no stable equilibrium: {text}"
+
+
+def _plain(value: Any) -> Any:
+    """numpy scalars and arrays as plain Python for JSON."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _write_json(path: Path, data: dict) -> None:
+    path.write_text(json.dumps(data, indent=2, default=_plain) + "\n", encoding="utf-8")

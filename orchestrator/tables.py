@@ -1,0 +1,63 @@
+"""CSV tables of a run: nodal equilibrium, modes, and one row per sweep point.
+
+Plain ``csv`` with a header row; floats at full precision, booleans as 1 / 0.
+"""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import Any, Iterable
+
+from orchestrator.labels import NAMED, labelled_frequencies
+
+NODE_COLUMNS = ("i", "j", "x_m", "y_m", "w_m", "tension_N", "taut")
+MODE_COLUMNS = ("index", "definition", "frequency_Hz", "label",
+                "share_roll", "share_pitch", "share_yaw", "share_panel")
+SWEEP_EQUILIBRIUM = ("max_tension_N", "total_tether_force_N", "max_elongation_m",
+                     "slack_count", "w_min_m", "w_max_m")
+
+
+def write_nodes(equilibrium, path: Path) -> None:
+    """One row per tether node (i along x, j along y): position [m], w [m] (positive toward
+    the bus), tether tension [N] and whether the tether is taut."""
+    rows = ((i, j, float(x), float(y), float(equilibrium.w_grid[i, j]),
+             float(equilibrium.tension_grid[i, j]), int(bool(equilibrium.taut[i, j])))
+            for i, x in enumerate(equilibrium.x_nodes)
+            for j, y in enumerate(equilibrium.y_nodes))
+    _write(path, NODE_COLUMNS, rows)
+
+
+def write_modes(modes: dict[str, list[dict]], path: Path) -> None:
+    """One row per mode and definition (index from 1 in frequency order), with its
+    kinetic-energy shares."""
+    rows = ((k, definition, m["frequency_Hz"], m["label"],
+             *(m["shares"][s] for s in ("roll", "pitch", "yaw", "panel")))
+            for definition, items in modes.items()
+            for k, m in enumerate(items, start=1))
+    _write(path, MODE_COLUMNS, rows)
+
+
+def write_sweep(sweep: dict[str, Any], path: Path) -> None:
+    """One row per sweep value: status, the equilibrium figures and, for a modes sweep, the
+    paper's named frequencies [Hz] of the undamped definition (blank where absent)."""
+    with_modes = sweep["analysis"] == "modes"
+    header = [sweep["parameter"], "status", *SWEEP_EQUILIBRIUM]
+    header += [f"{name}_Hz" for name in NAMED] if with_modes else []
+    rows = []
+    for point in sweep["points"]:
+        if "error" in point:
+            rows.append([point["value"], point["error"]] + [""] * (len(header) - 2))
+            continue
+        row = [point["value"], "ok", *(point["equilibrium"][k] for k in SWEEP_EQUILIBRIUM)]
+        if with_modes:
+            named = labelled_frequencies(point["modes"]["undamped"])
+            row += [named.get(name, "") for name in NAMED]
+        rows.append(row)
+    _write(path, header, rows)
+
+
+def _write(path: Path, header: Iterable[str], rows: Iterable[Iterable[Any]]) -> None:
+    with path.open("w", newline="", encoding="utf-8") as f:
+        writer = csv.writer(f)
+        writer.writerow(header)
+        writer.writerows(rows)

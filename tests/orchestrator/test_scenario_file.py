@@ -1,0 +1,146 @@
+"""Scenario validation: every bad input names its key (or file) and value; good input maps
+onto the physics inputs as documented."""
+from pathlib import Path
+
+import pytest
+
+from components.environment.orbit import EARTH_RADIUS, GEO_RADIUS
+from components.structure.params import StructureParams
+from orchestrator.scenario import SCHEMA, ScenarioError, load, parse_override
+
+
+def write(tmp_path, text, name="case.toml"):
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+BASE = '[scenario]\nkind = "equilibrium"\n'
+
+
+def test_defaults_are_table1_and_leo(tmp_path):
+    physics = load(write(tmp_path, BASE)).physics()
+    assert physics.params == StructureParams(), "absent keys must take the Table 1 values"
+    assert physics.orbit.radius == pytest.approx(EARTH_RADIUS + 500e3, rel=1e-12), \
+        "the default orbit is the paper's LEO, 500 km"
+    assert physics.delta_T == 0.0
+
+
+def test_every_params_field_is_reachable():
+    reached = {spec.param for spec in SCHEMA.values() if spec.param}
+    fields = set(StructureParams.__dataclass_fields__)
+    assert reached == fields, f"StructureParams fields without a scenario key: {fields - reached}"
+
+
+def test_keys_map_onto_physics(tmp_path):
+    path = write(tmp_path, BASE + '[panel]\njoints = "pinned"\nelements_per_subpanel = 2\n'
+                 '[tethers]\ndiameter = 2e-4\n[orbit]\nradius = 42164.17e3\n'
+                 '[thermal]\ndelta_T = -0.1\n[bus]\nmass = 1e5\n')
+    physics = load(path).physics()
+    assert (physics.params.joints, physics.params.elements_per_subpanel) == ("pinned", 2)
+    assert physics.params.tether_diameter == 2e-4
+    assert physics.params.bus_mass == 1e5
+    assert physics.orbit.radius == GEO_RADIUS
+    assert physics.delta_T == -0.1
+
+
+@pytest.mark.parametrize("text, key, value", [
+    (BASE + "[tethers]\ndiamter = 1e-3\n", "tethers.diamter", "0.001"),
+    (BASE + "[tether]\ndiameter = 1e-3\n", "tether.diameter", "0.001"),
+    (BASE + '[tethers]\ndiameter = "thick"\n', "tethers.diameter", "'thick'"),
+    (BASE + "[panel]\nnx = 15.5\n", "panel.nx", "15.5"),
+    (BASE + "[panel]\njoints = true\n", "panel.joints", "True"),
+    (BASE + "[tethers]\ndiameter = -1e-3\n", "tethers.diameter", "-0.001"),
+    (BASE + "[tethers]\ndiameter = 0.0\n", "tethers.diameter", "0.0"),
+    (BASE + "[panel]\nsubpanel_size = 0\n", "panel.subpanel_size", "0.0"),
+    (BASE + "[panel]\nnx = 0\n", "panel.nx", "0"),
+    (BASE + "[thermal]\ndelta_T = nan\n", "thermal.delta_T", "nan"),
+    (BASE + '[panel]\njoints = "glued"\n', "panel.joints", "'glued'"),
+    ('[scenario]\nkind = "static"\n', "scenario.kind", "'static'"),
+    (BASE + "[orbit]\naltitude = 5e5\nradius = 7e6\n", "orbit.radius", "7000000.0"),
+    (BASE + "[orbit]\nradius = 1e6\n", "orbit.radius", "1000000.0"),
+    (BASE + '[sweep]\nparameter = "tethers.diameter"\nvalues = [1e-3]\n', "sweep.parameter",
+     "'tethers.diameter'"),
+])
+def test_bad_file_value_names_key_and_value(tmp_path, text, key, value):
+    with pytest.raises(ScenarioError) as err:
+        load(write(tmp_path, text))
+    assert key in str(err.value) and value in str(err.value), str(err.value)
+
+
+@pytest.mark.parametrize("override, key, value", [
+    ("tethers.diameter=nan", "tethers.diameter", "nan"),
+    ("tethers.diameter=-2e-4", "tethers.diameter", "-0.0002"),
+    ("tethers.diameter=abc", "tethers.diameter", "'abc'"),
+    ("panel.elements_per_subpanel=0", "panel.elements_per_subpanel", "0"),
+    ("panel.colour=1", "panel.colour", "1"),
+    ("thermal.delta_T=-5K", "thermal.delta_T", "-5K"),
+])
+def test_bad_override_names_key_and_value(tmp_path, override, key, value):
+    with pytest.raises(ScenarioError) as err:
+        load(write(tmp_path, BASE), [override])
+    assert key in str(err.value) and value in str(err.value), str(err.value)
+
+
+def test_missing_file_is_named(tmp_path):
+    with pytest.raises(ScenarioError, match="nowhere.toml"):
+        load(tmp_path / "nowhere.toml")
+
+
+def test_invalid_toml_is_named(tmp_path):
+    with pytest.raises(ScenarioError, match="case.toml"):
+        load(write(tmp_path, "[scenario\nkind = 1\n"))
+
+
+def test_override_is_parsed_as_toml_and_used(tmp_path):
+    scenario = load(write(tmp_path, BASE + "[tethers]\ndiameter = 2.8e-3\n"),
+                    ["tethers.diameter=2e-4", "panel.joints=pinned", 'scenario.name="thin"'])
+    physics = scenario.physics()
+    assert physics.params.tether_diameter == 2e-4, "--set must replace the file's value"
+    assert physics.params.joints == "pinned", "a bare word is taken as a string"
+    assert scenario.name == "thin"
+
+
+def test_orbit_radius_override_replaces_altitude(tmp_path):
+    scenario = load(write(tmp_path, BASE + "[orbit]\naltitude = 5e5\n"),
+                    ["orbit.radius=42164.17e3"])
+    assert scenario.physics().orbit.radius == GEO_RADIUS
+
+
+def test_override_must_be_one_value():
+    with pytest.raises(ScenarioError, match="thermal.delta_T"):
+        parse_override("thermal.delta_T=1\nother = 2")
+    with pytest.raises(ScenarioError, match="expected key=value"):
+        parse_override("thermal.delta_T")
+
+
+def test_sweep_values_are_checked_like_the_swept_key(tmp_path):
+    text = ('[scenario]\nkind = "sweep"\n[sweep]\nparameter = "tethers.diameter"\n'
+            "values = [1e-3, -1e-3]\n")
+    with pytest.raises(ScenarioError) as err:
+        load(write(tmp_path, text))
+    assert "sweep.values[1]" in str(err.value) and "tethers.diameter" in str(err.value)
+    assert "-0.001" in str(err.value)
+
+
+def test_sweep_points_set_the_swept_key(tmp_path):
+    text = ('[scenario]\nkind = "sweep"\n[sweep]\nparameter = "orbit.radius"\n'
+            "values = [7e6, 42164.17e3]\n")
+    scenario = load(write(tmp_path, text))
+    radii = [point.physics().orbit.radius for _, point in scenario.sweep_points()]
+    assert radii == [7e6, GEO_RADIUS], "a swept radius must replace the default altitude"
+    assert scenario.values["sweep.analysis"] == "modes"
+
+
+def test_sweep_only_over_numbers(tmp_path):
+    text = ('[scenario]\nkind = "sweep"\n[sweep]\nparameter = "panel.joints"\n'
+            'values = ["pinned"]\n')
+    with pytest.raises(ScenarioError, match="panel.joints"):
+        load(write(tmp_path, text))
+
+
+
+def test_readme_documents_every_key():
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    missing = [key for key in SCHEMA if f"`{key}`" not in readme]
+    assert not missing, f"scenario keys missing from the README table: {missing}"

@@ -24,6 +24,12 @@ ATTITUDE_NAMES = ("roll", "pitch", "yaw")
 _DENSE_LIMIT = 64  # below this many DOFs ARPACK cannot return enough modes: solve densely
 
 
+def _start_vector(n: int) -> np.ndarray:
+    """A fixed ARPACK start vector: repeatable results (ARPACK's own is random). Random, not
+    constant, so that it is not orthogonal to the antisymmetric (attitude) modes."""
+    return np.random.default_rng(0).standard_normal(n)
+
+
 @dataclass(frozen=True)
 class Mode:
     """One natural mode; ``vector`` is the full state shape (complex for gyroscopic)."""
@@ -79,7 +85,8 @@ def _undamped(stiffness, mass, count):
         op = spla.LinearOperator((n, n), matvec=lambda x: stiffness @ x, dtype=float)
         m_op = spla.LinearOperator((n, n), matvec=lambda x: mass @ x, dtype=float)
         inv = spla.LinearOperator((n, n), matvec=solve, dtype=float)
-        lam, vec = spla.eigsh(op, k=count, M=m_op, sigma=0.0, OPinv=inv, which="LM")
+        lam, vec = spla.eigsh(op, k=count, M=m_op, sigma=0.0, OPinv=inv, which="LM",
+                              v0=_start_vector(n))
     if np.any(lam <= 0.0):
         raise ValueError("the stiffness is not positive definite at this equilibrium")
     return np.sqrt(lam), vec
@@ -101,7 +108,8 @@ def _gyroscopic(stiffness, mass, gyro, count):
             return np.concatenate([-solve(mass @ p + gyro @ q), q])
 
         op = spla.LinearOperator((2 * n, 2 * n), matvec=matvec, dtype=float)
-        mu, vec = spla.eigs(op, k=min(2 * count, 2 * n - 2), which="LM")
+        mu, vec = spla.eigs(op, k=min(2 * count, 2 * n - 2), which="LM",
+                            v0=_start_vector(2 * n))
         lam = 1.0 / mu
     keep = np.argsort(np.abs(lam.imag))
     keep = [i for i in keep if lam[i].imag > 0.0][:count]

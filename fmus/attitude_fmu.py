@@ -1,0 +1,11 @@
+"""FMU script of the Attitude component (unique module name: pythonfmu FMUs share sys.modules)."""
+from components.attitude.model import Attitude as AttitudeModel
+from fmus.facade import ComponentSlave, offset_wrapper_decref
+
+offset_wrapper_decref(globals())
+
+
+class Attitude(ComponentSlave):
+    """FMI 2.0 co-simulation FMU of ``components.attitude.model.Attitude``."""
+
+    component = AttitudeModel

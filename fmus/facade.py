@@ -1,0 +1,156 @@
+"""Generic pythonfmu facade: one ``Fmi2Slave`` around any ``PortedComponent``.
+
+The FMU variables are generated from the component's ``PORTS`` table, so the FMU holds no
+physics and no variable list of its own. Lifecycle, as FMI 2 co-simulation sees it:
+
+- before ``exitInitializationMode`` the importer sets parameters and inputs (stored only);
+- ``exitInitializationMode`` constructs the component with those parameters, sets the inputs
+  and calls ``initialize(t0)``, so every output is valid at ``t0`` [s];
+- ``doStep`` sets the inputs, calls ``step(t, h)`` and caches the outputs.
+
+A ``ValueError`` or ``RuntimeError`` of the component (non-finite input, non-physical
+parameter, …) is logged with status ``fmi2Error`` and its message, and no Python exception
+ever leaves a callback: pythonfmu 0.7's C wrapper turns one into ``fmi2Fatal`` and releases
+the Python instance (its references are released again in ``fmi2FreeInstance``). The
+only failure status it offers is ``do_step`` returning ``False`` → ``fmi2Discard``. So a failed
+``exitInitializationMode`` logs the error and returns OK, and every later ``doStep`` returns
+``fmi2Discard`` repeating that message; a failed ``doStep`` returns ``fmi2Discard`` and the
+instance stays usable (e.g. for a rollback with ``fmi2SetFMUstate``).
+"""
+from __future__ import annotations
+
+import ctypes
+import importlib
+import pickle
+import pkgutil
+from typing import Any, ClassVar
+
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu.enums import Fmi2Status
+
+import components
+from components.ports import Port, PortedComponent
+
+_VARIABLE_TYPES = {"Real": Real, "Integer": Integer, "String": String}
+
+
+def _import_all_components() -> None:
+    """Import every module of ``components`` now, while this FMU's copy of it exists.
+
+    pythonfmu FMUs share one ``sys.modules``: the first FMU's bundled ``components`` is the one
+    every later FMU gets, and fmpy deletes that FMU's folder when it is freed, after which a
+    module not yet imported could no longer be found.
+    """
+    for module in pkgutil.walk_packages(components.__path__, "components."):
+        importlib.import_module(module.name)
+
+
+_import_all_components()
+
+
+def offset_wrapper_decref(namespace: dict) -> None:
+    """Add one reference to an FMU script's module namespace; call it at the script's top level.
+
+    At every ``fmi2Instantiate`` pythonfmu 0.7's C wrapper (``findClass``) re-executes the
+    script in its module's namespace and then ``Py_DECREF``s that namespace, a borrowed
+    reference: after a few instances the module dict is freed and the host segfaults (a
+    second instance of the same FMU, or garbage collection later). The re-execution runs this
+    call, so each stray decref is offset (the first import adds one spare reference).
+    """
+    ctypes.pythonapi.Py_IncRef(ctypes.py_object(namespace))
+
+
+class ComponentSlave(Fmi2Slave):
+    """FMU of the ``PortedComponent`` subclass named by the class attribute ``component``.
+
+    A script defines ``class Name(ComponentSlave): component = SomeComponent``; the FMU's model
+    name is the class name.
+    """
+
+    component: ClassVar[type[PortedComponent]]
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.description = (self.component.__doc__ or "").strip().splitlines()[0]
+        self.values: dict[str, Any] = {p.name: p.start for p in self.component.PORTS}
+        self.model: PortedComponent | None = None
+        self.start_time = 0.0
+        self.init_error: Exception | None = None   # why exitInitializationMode failed
+        for port in self.component.PORTS:
+            self.register_variable(self._variable(port))
+
+    def _variable(self, port: Port):
+        """The pythonfmu variable of one port, reading and writing ``self.values``."""
+        name = port.name
+        return _VARIABLE_TYPES[port.type](
+            name,
+            causality=getattr(Fmi2Causality, port.causality),
+            variability=getattr(Fmi2Variability, port.variability),
+            description=f"{port.description} [{port.unit}]" if port.unit else port.description,
+            start=port.start if port.causality != "output" else None,
+            getter=lambda: self.values[name],
+            setter=None if port.causality == "output" else
+            lambda value: self.values.__setitem__(name, value),
+        )
+
+    def _values_of(self, causality: str) -> dict[str, Any]:
+        return {p.name: self.values[p.name] for p in self.component.ports(causality)}
+
+    def _fail(self, call: str, error: Exception) -> None:
+        self.log(f"{self.instance_name}: {call} failed: {error}", Fmi2Status.error)
+
+    def _cache_outputs(self) -> None:
+        outputs = self.model.outputs()
+        expected = {p.name for p in self.component.ports("output")}
+        if set(outputs) != expected:
+            missing = sorted(expected ^ set(outputs))
+            raise RuntimeError(f"outputs do not match the FMU's port table (e.g. {missing[0]!r}):"
+                               " build the FMU for these parameters")
+        self.values.update(outputs)
+
+    def setup_experiment(self, start_time: float, stop_time, tolerance) -> None:
+        """Remember the start time ``t0`` [s] for ``initialize``."""
+        self.start_time = float(start_time)
+
+    def exit_initialization_mode(self) -> None:
+        """Construct and initialise the component so the outputs are valid at ``t0``."""
+        try:
+            model = self.component(**self._values_of("parameter"))
+            model.set_inputs(**self._values_of("input"))
+            model.initialize(self.start_time)
+            self.model = model
+            self._cache_outputs()
+        except (ValueError, RuntimeError) as error:
+            self.model, self.init_error = None, error
+            self._fail("exitInitializationMode", error)
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        """Advance the component from ``current_time`` by ``step_size`` [s]; False on failure."""
+        try:
+            if self.model is None:
+                raise RuntimeError(f"the component was not initialised ({self.init_error})")
+            self.model.set_inputs(**self._values_of("input"))
+            self.model.step(current_time, step_size)
+            self._cache_outputs()
+        except (ValueError, RuntimeError) as error:
+            self._fail(f"doStep at t = {current_time!r} s", error)
+            return False
+        return True
+
+    def _get_fmu_state(self) -> dict:
+        """The whole state: the component's evolving state and every variable's value."""
+        model_state = None if self.model is None else self.model.get_state()
+        return {"model": model_state, "values": dict(self.values)}
+
+    def _set_fmu_state(self, state: dict) -> None:
+        if state["model"] is not None:
+            self.model.set_state(state["model"])
+        self.values = dict(state["values"])
+
+    @staticmethod
+    def _fmu_state_to_bytes(state: dict) -> bytes:
+        return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
+
+    @staticmethod
+    def _fmu_state_from_bytes(state: bytes) -> dict:
+        return pickle.loads(state)

@@ -1,0 +1,102 @@
+"""FMU behaviour through fmpy's low-level API: equality with the component, FMU state, errors."""
+import math
+
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from components.attitude.model import Attitude
+from components.environment.model import Environment
+from components.structure.model import Structure
+
+COMPONENTS = {"Structure": Structure, "Environment": Environment, "Attitude": Attitude}
+
+
+def input_sequence(name, k):
+    """Inputs of communication step ``k`` (k = 0: at initialisation) of each FMU under test."""
+    if name == "Attitude":
+        return {"torque_y": 2e5 * math.sin(0.3 * k), "torque_x": 1e4 * k}
+    if name == "Structure":
+        pitch = 1e-3 * math.sin(0.2 * k)
+        return {"pitch": pitch, "pitch_rate": 2e-4 * math.cos(0.2 * k),
+                "temperature_difference": -5.0 + 0.2 * k}
+    return {}
+
+
+CASES = {  # name: (parameters, step [s], steps)
+    "Attitude": ({"pitch0": 1e-3, "roll_rate0": 1e-6}, 5.0, 12),
+    "Environment": ({"true_anomaly0": 0.3}, 50.0, 12),
+    "Structure": ({"damping_ratio": 0.01}, 5.0, 4),
+}
+
+
+def outputs_of(d, name):
+    return d.get(*(p.name for p in COMPONENTS[name].ports("output")))
+
+
+def fmu_trajectory(d, name, steps, h, first=0):
+    rows = []
+    for k in range(first + 1, first + steps + 1):
+        d.set(**input_sequence(name, k))
+        d.step(h)
+        rows.append(outputs_of(d, name))
+    return rows
+
+
+@pytest.mark.parametrize("name", COMPONENTS)
+def test_fmu_equals_component(driver, name):
+    parameters, h, steps = CASES[name]
+    model = COMPONENTS[name](**parameters)
+    model.set_inputs(**input_sequence(name, 0))
+    model.initialize(0.0)
+    expected = []
+    for k in range(1, steps + 1):
+        model.set_inputs(**input_sequence(name, k))
+        model.step((k - 1) * h, h)
+        out = model.outputs()
+        expected.append([out[p.name] for p in model.ports("output")])
+    fmu = driver(name, **parameters, **input_sequence(name, 0))
+    got = fmu_trajectory(fmu, name, steps, h)
+    np.testing.assert_allclose(np.array(got, float), np.array(expected, float), rtol=1e-12,
+                               atol=0.0, err_msg=f"{name}: FMU and component trajectories differ")
+
+
+@pytest.mark.parametrize("name", COMPONENTS)
+def test_state_round_trip_is_bitwise(driver, name):
+    parameters, h, steps = CASES[name]
+    d = driver(name, **parameters, **input_sequence(name, 0))
+    fmu_trajectory(d, name, steps, h)
+    if name == "Structure":
+        assert d.get("slack_count")[0] > 0, "no slack tether mid-run at delta_T = -5 K"
+    state, mark = d.fmu.getFMUstate(), d.step_count
+    first = fmu_trajectory(d, name, 2, h, first=mark)
+    d.fmu.setFMUstate(state)
+    d.step_count = mark
+    again = fmu_trajectory(d, name, 2, h, first=mark)
+    restored = d.fmu.deSerializeFMUstate(d.fmu.serializeFMUstate(state))
+    d.fmu.setFMUstate(restored)
+    d.step_count = mark
+    deserialised = fmu_trajectory(d, name, 2, h, first=mark)
+    d.fmu.freeFMUstate(state)
+    d.fmu.freeFMUstate(restored)
+    assert again == first, f"{name}: get -> step -> set -> step is not bitwise identical"
+    assert deserialised == first, f"{name}: the serialised state does not repeat the steps"
+
+
+def test_nan_input_fails_do_step_naming_the_variable(driver):
+    d = driver("Attitude")
+    d.set(torque_y=float("nan"))
+    with pytest.raises(FMICallException):
+        d.step(5.0)
+    assert any("torque_y" in line and "nan" in line for line in d.log), d.log
+    d.set(torque_y=0.0)
+    d.step(5.0)   # the instance survives the failed step
+    assert d.get("pitch")[0] == 0.0
+
+
+def test_negative_tether_diameter_is_reported_at_initialisation(driver):
+    d = driver("Structure", tether_diameter=-1e-3)
+    assert any("exitInitializationMode" in line and "tether_diameter = -0.001" in line
+               for line in d.log), d.log
+    with pytest.raises(FMICallException):
+        d.step(5.0)

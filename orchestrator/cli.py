@@ -1,4 +1,4 @@
-"""The ``ssps`` command: ``ssps run SCENARIO.toml`` and ``ssps reproduce``.
+"""The ``ssps`` command: ``ssps run SCENARIO.toml``, ``ssps reproduce``, ``ssps fmus build``.
 
 Exit status: 0 success, 2 bad input (message on stderr, nothing written), 1 a failure during
 the run (message on stderr; ``summary.json`` records it).
@@ -50,6 +50,14 @@ def _reproduce(args: argparse.Namespace) -> int:
     return EXIT_OK if reproduce(args.out or DEFAULT_RESULTS / "reproduce") else EXIT_FAILED
 
 
+def _fmus_build(args: argparse.Namespace) -> int:
+    from fmus.build import build_fmus
+
+    for name, path in build_fmus(args.out or Path("fmus") / "dist").items():
+        print(f"{name}: {path}")
+    return EXIT_OK
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ssps", description="Planar space structure on "
                                      "multi-tethers (Ishimura & Higuchi 2007): statics and modes.")
@@ -64,6 +72,12 @@ def _parser() -> argparse.ArgumentParser:
                                     "report.md against the published numbers")
     reproduce.add_argument("--out", type=Path, help="folder (default results/reproduce)")
     reproduce.set_defaults(command=_reproduce)
+    fmus = commands.add_parser("fmus", help="FMI 2.0 co-simulation FMUs of the components")
+    fmus_commands = fmus.add_subparsers(required=True, metavar="ACTION")
+    build = fmus_commands.add_parser("build", help="build Structure, Environment and Attitude "
+                                     ".fmu (skipped when newer than the sources)")
+    build.add_argument("--out", type=Path, help="folder (default fmus/dist)")
+    build.set_defaults(command=_fmus_build)
     return parser
 
 

@@ -99,30 +99,3 @@ def euler321_rates_from_body_rate(euler, omega_BO_B) -> np.ndarray:
                         [0.0, cr * cp, -sr * cp],
                         [0.0, sr, cr]]) / cp
     return inverse @ np.asarray(omega_BO_B, dtype=float)
-
-
-def euler321_accelerations(euler, euler_rates, omega_dot_BO_B) -> np.ndarray:
-    """3-2-1 Euler-angle second derivatives [rad/s²] from the relative angular acceleration.
-
-    Differentiates omega_BO_B = B(roll, pitch) e_dot: e_ddot = B⁻¹ (omega_dot_BO_B − B_dot e_dot).
-
-    Parameters
-    ----------
-    euler : array_like, shape (3,)
-        (roll, pitch, yaw) [rad].
-    euler_rates : array_like, shape (3,)
-        (roll_rate, pitch_rate, yaw_rate) [rad/s].
-    omega_dot_BO_B : array_like, shape (3,)
-        Time derivative of the B components of omega_BO_B [rad/s²].
-    """
-    roll, pitch, _ = euler
-    roll_rate, pitch_rate, yaw_rate = euler_rates
-    cr, sr = np.cos(roll), np.sin(roll)
-    cp, sp = np.cos(pitch), np.sin(pitch)
-    b_dot_rates = np.array([
-        -cp * pitch_rate * yaw_rate,
-        -sr * roll_rate * pitch_rate + (cr * cp * roll_rate - sr * sp * pitch_rate) * yaw_rate,
-        -cr * roll_rate * pitch_rate - (sr * cp * roll_rate + cr * sp * pitch_rate) * yaw_rate,
-    ])
-    # B⁻¹ is the linear map of euler321_rates_from_body_rate (singularity check included)
-    return euler321_rates_from_body_rate(euler, np.asarray(omega_dot_BO_B, float) - b_dot_rates)

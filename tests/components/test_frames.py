@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from components.frames import (body_rate_from_euler321_rates, dcm_BO, euler321_accelerations,
+from components.frames import (body_rate_from_euler321_rates, dcm_BO,
                                euler321_rates_from_body_rate)
 
 RNG = np.random.default_rng(20070401)
@@ -36,26 +36,6 @@ def test_small_angle_dcm_is_identity_minus_cross_matrix():
     assert error <= eps @ eps, f"[BO] - (I - [eps x]) = {error:.3e} exceeds |eps|^2"
     assert np.abs(dcm_BO(eps) - np.eye(3)).max() > 10 * error, \
         "the first-order term must dominate the residual (sign of [eps x])"
-
-
-def test_euler_accelerations_match_the_derivative_of_the_body_rate():
-    # analytic trajectory e(t); omega_dot_BO_B by a central difference of B(e(t)) e_dot(t)
-    def euler(t):
-        return np.array([0.3 * np.sin(t), 0.5 * np.cos(0.7 * t), 0.2 * t ** 2])
-
-    def euler_rate(t):
-        return np.array([0.3 * np.cos(t), -0.35 * np.sin(0.7 * t), 0.4 * t])
-
-    def euler_acceleration(t):
-        return np.array([-0.3 * np.sin(t), -0.245 * np.cos(0.7 * t), 0.4])
-
-    t, dt = 0.8, 1e-5
-    omega_dot = (body_rate_from_euler321_rates(euler(t + dt), euler_rate(t + dt))
-                 - body_rate_from_euler321_rates(euler(t - dt), euler_rate(t - dt))) / (2 * dt)
-    got = euler321_accelerations(euler(t), euler_rate(t), omega_dot)
-    # central difference: truncation ~dt^2 = 1e-10, rounding ~eps/dt = 1e-11
-    assert np.allclose(got, euler_acceleration(t), rtol=0, atol=1e-9), \
-        f"Euler accelerations {got} vs analytic {euler_acceleration(t)}"
 
 
 def test_singularity_is_rejected_with_a_clear_message():

@@ -1,7 +1,8 @@
 """Nonlinear rigid-body attitude dynamics relative to the orbital frame O (PHYSICS.md).
 
-State x = [roll, pitch, yaw, omega_BI_B]: the 3-2-1 Euler angles of B relative to O [rad] and the
-inertial angular velocity of B in B components [rad/s]. O rotates at omega_OI_O = (0, −n, 0)
+Integrated as a second-order ODE θ̈ = F(θ, θ̇, τ) in the 3-2-1 Euler angles θ of B relative to
+O (``newmark_step``); the rigid-body state x = [roll, pitch, yaw, omega_BI_B] (angles [rad],
+inertial angular velocity of B in B components [rad/s]) serves the Jacobi integral. O rotates at omega_OI_O = (0, −n, 0)
 (y_O is minus the orbit normal), so omega_BO_B = omega_BI_B − [BO] (0, −n, 0). Euler's equation
 
     J omega_dot = −omega × J omega + tau_gg + tau_ext,    tau_gg = 3 n² c3 × (J c3),
@@ -15,21 +16,6 @@ import math
 import numpy as np
 
 from ..frames import SINGULAR_COS_PITCH, body_rate_from_euler321_rates, dcm_BO
-
-
-def gravity_gradient_torque(inertia: np.ndarray, c3: np.ndarray, orbit_rate: float) -> np.ndarray:
-    """Gravity-gradient torque tau_gg = 3 n² c3 × (J c3) in B [N m].
-
-    Parameters
-    ----------
-    inertia : ndarray, shape (3, 3)
-        Inertia tensor J about the mass centre, B components [kg m²].
-    c3 : ndarray, shape (3,)
-        Unit vector to nadir in B [1].
-    orbit_rate : float
-        Orbital rate n [rad/s].
-    """
-    return 3.0 * orbit_rate ** 2 * np.cross(c3, inertia @ c3)
 
 
 def frame_rate_B(dcm: np.ndarray, orbit_rate: float) -> np.ndarray:

@@ -101,11 +101,6 @@ class FloatingFrameModel:
         return RankOneUpdated(sparse.tocsr(), 3.0 * self.n ** 2 * self.mass_centre_coef,
                               self.mass_centre_vector)
 
-    def structural_stiffness(self, taut: np.ndarray) -> sp.csr_matrix:
-        """K_p + K_t on the full state (zero on the angles): C_p + C_t = β (K_p + K_t)."""
-        panel = sp.block_diag([sp.csr_matrix((N_ATTITUDE, N_ATTITUDE)), self.K_p])
-        return (panel + self.tether_stiffness(taut)).tocsr()
-
     def load(self, delta_T: float) -> np.ndarray:
         """f_g + f_T [N, N m]: uniform tidal pressure −3n² μ_r l_v C_lᵀ plus κ_T f_T1."""
         p = self.params

@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from ..frames import SINGULAR_COS_PITCH, body_rate_from_euler321_rates, dcm_BO
+from ..newmark import correct, predict
 
 
 def frame_rate_B(dcm: np.ndarray, orbit_rate: float) -> np.ndarray:
@@ -70,8 +71,6 @@ def euler_angle_accelerations(euler, euler_rates, inertia: np.ndarray, orbit_rat
     return np.array([rx + ddyaw * sp, ry * cr - rz * sr, ddyaw])
 
 
-# Newmark average acceleration, the same scheme as the panel (components/structure/dynamics.py)
-NEWMARK_GAMMA, NEWMARK_BETA = 0.5, 0.25
 _FIXED_POINT_TOL = 1e-15      # relative change of θ̈ that ends the implicit iteration
 _FIXED_POINT_MAX = 100
 
@@ -84,19 +83,17 @@ def newmark_step(euler, rates, accelerations, dt: float, inertia: np.ndarray, or
     Solved by fixed-point iteration on θ̈, which contracts by about γ n dt + β (ω dt)² (≈ 3e-3
     at 5 s); a step too long to contract raises ValueError.
     """
-    g, b = NEWMARK_GAMMA, NEWMARK_BETA
-    theta_p = euler + dt * rates + (0.5 - b) * dt * dt * accelerations
-    rate_p = rates + (1.0 - g) * dt * accelerations
+    theta_p, rate_p = predict(euler, rates, accelerations, dt)
     a = accelerations
     scale = np.max(np.abs(a)) + orbit_rate ** 2 * 1e-12
     for _ in range(_FIXED_POINT_MAX):
-        a_new = euler_angle_accelerations(theta_p + b * dt * dt * a, rate_p + g * dt * a,
+        a_new = euler_angle_accelerations(*correct(theta_p, rate_p, a, dt),
                                           inertia, orbit_rate, torque_B)
         change = np.max(np.abs(a_new - a))
         a = a_new
         scale = max(scale, np.max(np.abs(a)))
         if change <= _FIXED_POINT_TOL * scale:
-            return theta_p + b * dt * dt * a, rate_p + g * dt * a, a
+            return (*correct(theta_p, rate_p, a, dt), a)
     raise ValueError(f"attitude step dt = {dt!r} s too long: the implicit iteration does not "
                      f"converge (use a smaller max_substep)")
 

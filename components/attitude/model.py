@@ -8,7 +8,8 @@ import numpy as np
 from ..environment.orbit import CircularOrbit
 from ..ports import Port, PortedComponent
 from ..structure.params import StructureParams
-from .dynamics import euler_angle_accelerations, newmark_step, state_from_euler_rates
+from .dynamics import (euler_angle_accelerations, jacobi_integral, newmark_step,
+                       state_from_euler_rates)
 
 _IX, _IY, _IZ = StructureParams().rigid_inertia
 _LEO_RATE = CircularOrbit.from_altitude(500e3).rate
@@ -44,6 +45,10 @@ class Attitude(PortedComponent):
         Port("orbit_rate", "input", "rad/s", "Orbital rate n (start: 500 km LEO)", _LEO_RATE),
         *(Port(a, "output", "rad", f"{a} angle (3-2-1, B relative to O)", 0.0) for a in _AXES),
         *(Port(f"{a}_rate", "output", "rad/s", f"{a} Euler-angle rate", 0.0) for a in _AXES),
+        Port("energy", "output", "J", "Jacobi integral of the rigid attitude relative to the "
+             "aligned state at rest", 0.0),
+        *(Port(f"angular_momentum_{ax}", "output", "N m s",
+               f"Inertial angular momentum J omega_BI about {ax}_B", 0.0) for ax in "xyz"),
         *(Port(f"{a}_acceleration", "output", "rad/s2",
                f"{a} Euler-angle second derivative (end of the last step)", 0.0)
           for a in _AXES),
@@ -97,6 +102,11 @@ class Attitude(PortedComponent):
         out = {a: float(v) for a, v in zip(_AXES, euler)}
         out.update({f"{a}_rate": float(v) for a, v in zip(_AXES, rates)})
         out.update({f"{a}_acceleration": float(v) for a, v in zip(_AXES, accelerations)})
+        n, x = self._orbit_rate(), self.x
+        rest = state_from_euler_rates(np.zeros(3), np.zeros(3), n)
+        out["energy"] = jacobi_integral(x, self.inertia, n) - jacobi_integral(rest, self.inertia, n)
+        out.update({f"angular_momentum_{ax}": float(v)
+                    for ax, v in zip("xyz", self.inertia @ x[3:])})
         return out
 
     def _torque(self) -> np.ndarray:

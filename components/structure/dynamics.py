@@ -2,8 +2,7 @@
 
     M̃ δ̈ + C δ̇ + K_δδ(taut) δ = f_δ(δT) − M_δθ θ̈ − G_δθ θ̇ − K_δθ θ,   C = β (K_p + K_t)
 
-Newmark average acceleration (γ = ½, β_N = ¼: unconditionally stable, no numerical damping,
-energy-conserving for the linear undamped system). Each step enforces the equation at its end,
+Newmark average acceleration (``components.newmark``). Each step enforces the equation at its end,
 with the attitude inputs held at their end-of-step values, so a master that iterates the
 attitude to convergence reproduces the monolithic Newmark solution. The taut set is resolved
 inside each step (it must agree with the sign of w at the end of the step); factorisations are
@@ -18,9 +17,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from components.linalg import RankOneUpdated
+from components.newmark import BETA, GAMMA, correct, predict
 from components.structure.floating_frame import N_ATTITUDE, FloatingFrameModel
 
-GAMMA, BETA = 0.5, 0.25
 _CACHE_SIZE = 256
 _MAX_SLACK_ITERATIONS = 30
 
@@ -84,6 +83,20 @@ class PanelDynamics:
         return -(self.mass_coupling.T @ state.a - self.gyro_coupling.T @ state.v
                  + self.stiff_coupling.T @ state.d)
 
+    def energy(self, state: PanelState, theta, theta_dot, delta_T: float) -> float:
+        """The δ part of ½ ẋᵀMẋ + ½ xᵀKx − fᵀx [J]: ½ δ̇ᵀM̃δ̇ + θ̇ᵀM_θδ δ̇ + ½ δᵀK_δδ δ
+        + θᵀK_θδ δ − f_δᵀ δ; slack tethers store nothing (K_δδ of the current taut set)."""
+        d, v = state.d, state.v
+        taut = self.taut(d)
+        f = self.load_tidal + delta_T * self.load_per_kelvin
+        return float(0.5 * v @ (self.mass @ v) + theta_dot @ (self.mass_coupling.T @ v)
+                     + 0.5 * d @ self.stiffness_times(taut, d)
+                     + theta @ (self.stiff_coupling.T @ d) - f @ d)
+
+    def angular_momentum(self, state: PanelState) -> np.ndarray:
+        """Relative angular momentum of the panel, h = M_θδ δ̇ = (−C_y δ̇, C_x δ̇, 0) [N m s]."""
+        return self.mass_coupling.T @ state.v
+
     def taut(self, d: np.ndarray) -> np.ndarray:
         """Taut set (nx + 1, ny + 1) of the panel displacement ``d``."""
         w = d[self.tether_dofs].reshape(self.model.tethers.stiffness.shape)
@@ -113,21 +126,25 @@ class PanelDynamics:
             self._factors.popitem(last=False)
         return solve
 
-    def step(self, state: PanelState, h: float, load: np.ndarray) -> tuple[PanelState, bool]:
+    def step(self, state: PanelState, h: float, load: np.ndarray,
+             couple=None) -> tuple[PanelState, bool]:
         """Advance one Newmark step of ``h`` [s] under the end-of-step ``load``.
 
+        ``couple(solve, rhs)``, when given, returns δ̈ at the end of the step from the
+        effective solver and the right-hand side without attitude terms (the monolithic solve
+        adds the attitude there); by default δ̈ = solve(rhs).
         Returns the new state and whether the taut set settled (False: it still alternated
         after the iteration cap; the last solution is kept).
         """
-        d_pred = state.d + h * state.v + (0.5 - BETA) * h * h * state.a
-        v_pred = state.v + (1.0 - GAMMA) * h * state.a
+        d_pred, v_pred = predict(state.d, state.v, state.a, h)
         taut = self.taut(d_pred)
         for _ in range(_MAX_SLACK_ITERATIONS):
             rhs = load - self.damping_times(taut, v_pred) - self.stiffness_times(taut, d_pred)
-            a = self._factor(taut, h)(rhs)
-            d = d_pred + BETA * h * h * a
+            solve = self._factor(taut, h)
+            a = solve(rhs) if couple is None else couple(solve, rhs)
+            d, v = correct(d_pred, v_pred, a, h)
             new_taut = self.taut(d)
             if np.array_equal(new_taut, taut):
-                return PanelState(d, v_pred + GAMMA * h * a, a), True
+                return PanelState(d, v, a), True
             taut = new_taut
-        return PanelState(d, v_pred + GAMMA * h * a, a), False
+        return PanelState(d, v, a), False

@@ -71,6 +71,10 @@ def port_table(nx: int = 15, ny: int = 14) -> tuple[Port, ...]:
         Port("total_tether_force", "output", "N", "Sum of the vertical tether forces", 0.0),
         Port("unsettled_substeps", "output", "1", "Sub-steps whose taut set did not settle",
              0, "Integer"),
+        Port("energy", "output", "J", "Panel part of the energy of Eq. (2) (deformation, "
+             "its coupling with the angles, tidal and thermal work), 0 at the flat state", 0.0),
+        *(Port(f"angular_momentum_{ax}", "output", "N m s",
+               f"Relative angular momentum of the panel about {ax}_B", 0.0) for ax in "xyz"),
     ]
     for i in range(nx + 1):
         for j in range(ny + 1):
@@ -156,6 +160,11 @@ class Structure(PortedComponent):
         out.update(max_tension=float(tension.max()), slack_count=int((~tethers.is_taut(w)).sum()),
                    total_tether_force=float(tethers.vertical_force(w).sum()),
                    unsettled_substeps=int(self.unsettled))
+        theta, theta_dot, _ = self._angles(self.inputs)
+        out["energy"] = dyn.energy(self.state, theta, theta_dot,
+                                   self.inputs["temperature_difference"])
+        out.update({f"angular_momentum_{ax}": float(v)
+                    for ax, v in zip("xyz", dyn.angular_momentum(self.state))})
         for (i, j), value in np.ndenumerate(w):
             out[f"w[{i},{j}]"] = float(value)
         for (i, j), value in np.ndenumerate(tension):

@@ -1,0 +1,128 @@
+"""The monolithic solve of the coupled system: Environment, Attitude and Structure components
+coupled directly, one implicit Newmark step for the angles and the panel together.
+
+Unknowns per step: θ̈ and δ̈ at its end. The panel rows are linear in θ̈,
+    δ̈ = A₀ + B θ̈,  B = −S⁻¹ (M_δθ + γh G_δθ + βh² K_δθ),  S = M̃ + γh C + βh² K_δδ(taut),
+so the coupling torque is affine in θ̈ and the attitude rows reduce to three nonlinear
+equations θ̈ = F(θ(θ̈), θ̇(θ̈), τ(θ̈)), solved by Newton; the taut set is iterated around both.
+This is the fixed point that the iterative co-simulation converges to, which is what makes it
+the reference for the FMU coupling (issue 4).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from components.attitude.dynamics import euler_angle_accelerations
+from components.attitude.model import Attitude
+from components.environment.model import Environment
+from components.newmark import BETA, GAMMA, correct, predict
+from components.structure.dynamics import PanelState
+from components.structure.model import Structure
+
+_AXES = ("roll", "pitch", "yaw")
+_NEWTON_TOL = 1e-15
+_NEWTON_MAX = 50
+
+
+class MonolithicSSPS:
+    """The three components, stepped as one system; outputs keyed ``"Component.port"``."""
+
+    def __init__(self, environment: Environment, attitude: Attitude, structure: Structure):
+        self.environment, self.attitude, self.structure = environment, attitude, structure
+
+    def initialize(self, t0: float = 0.0) -> None:
+        """Environment, then Attitude, then Structure — the order the master initialises in."""
+        env, att, st = self.environment, self.attitude, self.structure
+        env.initialize(t0)
+        e = env.outputs()
+        att.set_inputs(orbit_rate=e["orbit_rate"])
+        att.initialize(t0)
+        st.set_inputs(orbit_rate=e["orbit_rate"], temperature_difference=e["temperature_difference"],
+                      **_attitude_signals(att.outputs()))
+        st.initialize(t0)
+        att.set_inputs(**_torques(st.outputs()))
+
+    def outputs(self) -> dict:
+        out = {}
+        for component in (self.environment, self.attitude, self.structure):
+            name = type(component).__name__
+            out.update({f"{name}.{k}": v for k, v in component.outputs().items()})
+        return out
+
+    def step(self, t: float, h: float) -> None:
+        """Advance all three from ``t`` to ``t + h`` [s] in equal coupled sub-steps."""
+        env, att, st = self.environment, self.attitude, self.structure
+        substeps = max(1, math.ceil(h / min(att.parameters["max_substep"], st.max_substep)
+                                    - 1e-12))
+        dT0 = env.outputs()["temperature_difference"]
+        env.step(t, h)
+        dT1 = env.outputs()["temperature_difference"]
+        dt = h / substeps
+        for k in range(1, substeps + 1):
+            self._substep(dt, dT0 + (dT1 - dT0) * k / substeps)
+        att.time = st.time = float(t) + float(h)
+        st.previous_inputs = dict(st.inputs)
+
+    def _substep(self, h: float, delta_T: float) -> None:
+        att, st = self.attitude, self.structure
+        dyn, state = st.dynamics, st.state
+        n = att.inputs["orbit_rate"]
+        theta_p, rate_p = predict(*att.theta, h)
+        d_p, v_p = predict(state.d, state.v, state.a, h)
+        coupling = dyn.mass_coupling + GAMMA * h * dyn.gyro_coupling \
+            + BETA * h * h * dyn.stiff_coupling
+        solved = {}
+
+        def couple(solve, rhs):
+            a0 = solve(rhs - dyn.gyro_coupling @ rate_p - dyn.stiff_coupling @ theta_p)
+            b = -np.column_stack([solve(c) for c in coupling.T])
+
+            def torque(a_theta):
+                a = a0 + b @ a_theta
+                return dyn.coupling_torque(PanelState(*correct(d_p, v_p, a, h), a))
+
+            solved["a_theta"] = a_theta = self._attitude_acceleration(
+                theta_p, rate_p, h, torque, att.inertia, n)
+            solved["torque"] = torque(a_theta)
+            return a0 + b @ a_theta
+
+        st.state, settled = dyn.step(state, h, dyn.external_load(delta_T, *np.zeros((3, 3))),
+                                     couple=couple)
+        st.unsettled += not settled
+        theta, rate = correct(theta_p, rate_p, solved["a_theta"], h)
+        att.theta = np.array([theta, rate, solved["a_theta"]])
+        att.set_inputs(**{f"torque_{ax}": float(v) for ax, v in zip("xyz", solved["torque"])})
+        st.set_inputs(temperature_difference=float(delta_T), **_attitude_signals(att.outputs()))
+
+    @staticmethod
+    def _attitude_acceleration(theta_p, rate_p, h, torque, inertia, n) -> np.ndarray:
+        """Newton on R(a) = a − F(θ̃ + βh²a, θ̇̃ + γh a, τ(a)) with a finite-difference Jacobian."""
+        def residual(a):
+            return a - euler_angle_accelerations(*correct(theta_p, rate_p, a, h), inertia, n,
+                                                 torque(a))
+
+        a = np.zeros(3)
+        r = residual(a)
+        scale = max(np.max(np.abs(r)), n * n * 1e-9)
+        jac = np.empty((3, 3))
+        for i in range(3):
+            step = np.zeros(3)
+            step[i] = 1e-6 * scale
+            jac[:, i] = (residual(a + step) - r) / step[i]
+        for _ in range(_NEWTON_MAX):
+            delta = np.linalg.solve(jac, r)
+            a = a - delta
+            r = residual(a)
+            if np.max(np.abs(delta)) <= _NEWTON_TOL * max(np.max(np.abs(a)), scale):
+                return a
+        raise ValueError(f"monolithic step h = {h!r} s: the attitude rows do not converge")
+
+
+def _attitude_signals(out: dict) -> dict:
+    return {f"{a}{s}": out[f"{a}{s}"] for a in _AXES for s in ("", "_rate", "_acceleration")}
+
+
+def _torques(out: dict) -> dict:
+    return {f"torque_{ax}": out[f"torque_{ax}"] for ax in "xyz"}

@@ -1,0 +1,43 @@
+"""The monolithic coupled solve against the modal analysis of the same Eq. (2)."""
+import math
+
+import numpy as np
+
+from components.analysis import natural_modes
+from components.analysis.monolithic import MonolithicSSPS
+from components.attitude.model import Attitude
+from components.environment.model import Environment
+from components.structure.model import Structure
+from tests.conftest import LEO_RADIUS, orbit_rate
+
+N_LEO = orbit_rate(LEO_RADIUS)
+
+
+def test_free_pitch_oscillation_has_the_gyroscopic_modal_frequency(solved):
+    """A small pitch rate excites the (panel-coupled) pitch mode; its period from zero
+    crossings must equal the gyroscopic modal pitch frequency, corrected for Newmark's known
+    period elongation Ω = (2/h) arctan(ωh/2) (without it the two differ by 8e-5). Measured 2e-8;
+    linear zero-crossing interpolation of a sine sampled at ωh = 0.03 is good to ~1e-7 in the
+    mean period: tolerance 1e-6."""
+    h = 20.0
+    system = MonolithicSSPS(Environment(thermal_profile="constant"),
+                            Attitude(pitch_rate0=1e-3 * N_LEO, max_substep=h),
+                            Structure(max_substep=h, damping_ratio=0.0))
+    system.initialize(0.0)
+    pitch = [system.outputs()["Attitude.pitch"]]
+    steps = 620
+    for k in range(steps):
+        system.step(k * h, h)
+        pitch.append(system.outputs()["Attitude.pitch"])
+    t, y = h * np.arange(steps + 1), np.array(pitch)
+    k = np.nonzero((y[:-1] > 0.0) & (y[1:] <= 0.0))[0]
+    crossings = t[k] + y[k] * h / (y[k] - y[k + 1])
+    measured = 2 * math.pi / np.mean(np.diff(crossings))
+
+    model, eq = solved(LEO_RADIUS)
+    omega = 2 * math.pi * next(m.frequency_Hz for m in natural_modes(model, eq, "gyroscopic", 6)
+                               if m.label == "pitch")
+    expected = 2.0 / h * math.atan(omega * h / 2.0)
+    assert len(crossings) >= 3
+    assert abs(measured / expected - 1.0) < 1e-6, f"{measured:.6e} vs {expected:.6e} rad/s"
+    assert np.max(np.abs(y)) < 2e-3, "small-amplitude regime"

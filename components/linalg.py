@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -75,3 +76,35 @@ class RankOneUpdated:
         else:
             negatives = int(np.sum(np.linalg.eigvalsh(mat.toarray()) < 0.0))
         return negatives - (1 if self.coef > 0.0 else 0)
+
+
+class DiagonalDowndates:
+    """Solvers of A − Σ_{i∈S} d_i e_{k_i} e_{k_i}ᵀ for any subset S of m diagonal terms, from one
+    factorisation of A (Woodbury): the panel with any set of slack tethers from the all-taut one.
+
+    Setup: Z = A⁻¹ E (m solves, once). Per subset of size r: an r × r capacitance
+    D_S⁻¹ − Z[k_S, S], factorised densely. Per solve: one solve with A plus an n × r product.
+    """
+
+    def __init__(self, solve: Callable[[np.ndarray], np.ndarray], index: np.ndarray,
+                 values: np.ndarray, n: int):
+        self.solve_base, self.index, self.values = solve, np.asarray(index), np.asarray(values)
+        unit = np.zeros((n, self.index.size))
+        unit[self.index, np.arange(self.index.size)] = 1.0
+        self.Z = solve(unit)
+
+    def solver(self, removed: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+        """b ↦ (A − Σ_{i removed} d_i e_{k_i} e_{k_i}ᵀ)⁻¹ b; ``removed`` is a bool mask (m,)."""
+        s = np.flatnonzero(removed)
+        if s.size == 0:
+            return self.solve_base
+        z = self.Z[:, s]
+        capacitance = np.diag(1.0 / self.values[s]) - z[self.index[s], :]
+        factors = sla.lu_factor(capacitance)
+        rows = self.index[s]
+
+        def solve(b: np.ndarray) -> np.ndarray:
+            y = self.solve_base(b)
+            return y + z @ sla.lu_solve(factors, y[rows])
+
+        return solve

@@ -11,6 +11,7 @@ the reference for the FMU coupling (issue 4).
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 
 import numpy as np
 
@@ -24,6 +25,7 @@ from components.structure.model import Structure
 _AXES = ("roll", "pitch", "yaw")
 _NEWTON_TOL = 1e-15
 _NEWTON_MAX = 50
+_CACHE_SIZE = 256
 
 
 class MonolithicSSPS:
@@ -31,6 +33,7 @@ class MonolithicSSPS:
 
     def __init__(self, environment: Environment, attitude: Attitude, structure: Structure):
         self.environment, self.attitude, self.structure = environment, attitude, structure
+        self._responses: OrderedDict[bytes, np.ndarray] = OrderedDict()   # key -> B
 
     def initialize(self, t0: float = 0.0) -> None:
         """Environment, then Attitude, then Structure — the order the master initialises in."""
@@ -72,12 +75,12 @@ class MonolithicSSPS:
         theta_p, rate_p = predict(*att.theta, h)
         d_p, v_p = predict(state.d, state.v, state.a, h)
         coupling = dyn.mass_coupling + GAMMA * h * dyn.gyro_coupling \
-            + BETA * h * h * dyn.stiff_coupling
+            + BETA * h * h * dyn.stiff_coupling        # (N, 3)
         solved = {}
 
-        def couple(solve, rhs):
+        def couple(solve, rhs, key):
             a0 = solve(rhs - dyn.gyro_coupling @ rate_p - dyn.stiff_coupling @ theta_p)
-            b = -np.column_stack([solve(c) for c in coupling.T])
+            b = self._response(key, lambda: -solve(coupling))
 
             def torque(a_theta):
                 a = a0 + b @ a_theta
@@ -95,6 +98,16 @@ class MonolithicSSPS:
         att.theta = np.array([theta, rate, solved["a_theta"]])
         att.set_inputs(**{f"torque_{ax}": float(v) for ax, v in zip("xyz", solved["torque"])})
         st.set_inputs(temperature_difference=float(delta_T), **_attitude_signals(att.outputs()))
+
+    def _response(self, key: bytes, compute) -> np.ndarray:
+        """B = −S⁻¹ (M_δθ + γh G_δθ + βh² K_δθ) of a (taut set, h), cached like S itself."""
+        if key in self._responses:
+            self._responses.move_to_end(key)
+        else:
+            self._responses[key] = compute()
+            if len(self._responses) > _CACHE_SIZE:
+                self._responses.popitem(last=False)
+        return self._responses[key]
 
     @staticmethod
     def _attitude_acceleration(theta_p, rate_p, h, torque, inertia, n) -> np.ndarray:

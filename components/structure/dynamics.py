@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from components.linalg import RankOneUpdated
+from components.linalg import DiagonalDowndates, RankOneUpdated
 from components.newmark import BETA, GAMMA, correct, predict
 from components.structure.floating_frame import N_ATTITUDE, FloatingFrameModel
 
@@ -53,6 +53,7 @@ class PanelDynamics:
         self.load_tidal = model.load(0.0)[p]
         self.load_per_kelvin = model.load(1.0)[p] - self.load_tidal
         self._factors: OrderedDict[bytes, object] = OrderedDict()
+        self._bases: dict = {}      # h -> DiagonalDowndates of the all-taut S; 'mass' -> M̃
 
     def _tether_k(self, taut: np.ndarray) -> np.ndarray:
         return np.where(taut, self.model.tethers.stiffness, 0.0).ravel()
@@ -109,30 +110,50 @@ class PanelDynamics:
         return self._factor(taut, 0.0)(rhs)
 
     def _factor(self, taut: np.ndarray, h: float):
-        """Solver of M̃ + γ h C(taut) + β h² K(taut), cached per (taut set, h)."""
-        key = taut.tobytes() + np.float64(h).tobytes()
+        """Solver of S = M̃ + γ h C(taut) + β h² K(taut), cached per (taut set, h).
+
+        One sparse factorisation per h, with every tether taut; other taut sets are Woodbury
+        downdates of it (``DiagonalDowndates``), so a slack change costs no refactorisation.
+        """
+        key = _key(taut, h)
         if key in self._factors:
             self._factors.move_to_end(key)
             return self._factors[key]
-        c_h, k_h = GAMMA * h * self.rayleigh_beta, BETA * h * h
-        n = self.mass.shape[0]
-        tethers = sp.csr_matrix(((c_h + k_h) * self._tether_k(taut),
-                                 (self.tether_dofs, self.tether_dofs)), shape=(n, n))
-        sparse = self.mass.sparse + c_h * self.model.K_p + k_h * self.stiff_free.sparse + tethers
-        solve = RankOneUpdated(sparse.tocsr(), self.mass.coef + k_h * self.stiff_free.coef,
-                               self.mass.u).factorize()
+        if h == 0.0:
+            solve = self._mass_solver()
+        else:
+            solve = self._all_taut(h).solver(~taut.ravel())
         self._factors[key] = solve
         if len(self._factors) > _CACHE_SIZE:
             self._factors.popitem(last=False)
         return solve
 
+    def _mass_solver(self):
+        if "mass" not in self._bases:
+            self._bases["mass"] = self.mass.factorize()
+        return self._bases["mass"]
+
+    def _all_taut(self, h: float) -> DiagonalDowndates:
+        if h not in self._bases:
+            c_h, k_h = GAMMA * h * self.rayleigh_beta, BETA * h * h
+            n = self.mass.shape[0]
+            k_tether = (c_h + k_h) * self.model.tethers.stiffness.ravel()
+            tethers = sp.csr_matrix((k_tether, (self.tether_dofs, self.tether_dofs)),
+                                    shape=(n, n))
+            sparse = self.mass.sparse + c_h * self.model.K_p + k_h * self.stiff_free.sparse \
+                + tethers
+            solve = RankOneUpdated(sparse.tocsr(), self.mass.coef + k_h * self.stiff_free.coef,
+                                   self.mass.u).factorize()
+            self._bases[h] = DiagonalDowndates(solve, self.tether_dofs, k_tether, n)
+        return self._bases[h]
+
     def step(self, state: PanelState, h: float, load: np.ndarray,
              couple=None) -> tuple[PanelState, bool]:
         """Advance one Newmark step of ``h`` [s] under the end-of-step ``load``.
 
-        ``couple(solve, rhs)``, when given, returns δ̈ at the end of the step from the
-        effective solver and the right-hand side without attitude terms (the monolithic solve
-        adds the attitude there); by default δ̈ = solve(rhs).
+        ``couple(solve, rhs, key)``, when given, returns δ̈ at the end of the step from the
+        effective solver, the right-hand side without attitude terms (the monolithic solve
+        adds the attitude there) and a key naming (taut set, h); by default δ̈ = solve(rhs).
         Returns the new state and whether the taut set settled (False: it still alternated
         after the iteration cap; the last solution is kept).
         """
@@ -141,10 +162,15 @@ class PanelDynamics:
         for _ in range(_MAX_SLACK_ITERATIONS):
             rhs = load - self.damping_times(taut, v_pred) - self.stiffness_times(taut, d_pred)
             solve = self._factor(taut, h)
-            a = solve(rhs) if couple is None else couple(solve, rhs)
+            a = solve(rhs) if couple is None else couple(solve, rhs, _key(taut, h))
             d, v = correct(d_pred, v_pred, a, h)
             new_taut = self.taut(d)
             if np.array_equal(new_taut, taut):
                 return PanelState(d, v, a), True
             taut = new_taut
         return PanelState(d, v, a), False
+
+
+def _key(taut: np.ndarray, h: float) -> bytes:
+    """Cache key of a (taut set, step) pair."""
+    return taut.tobytes() + np.float64(h).tobytes()

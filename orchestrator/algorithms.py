@@ -1,0 +1,478 @@
+"""Co-simulation algorithms (Jacobi, Gauss-Seidel, iterative Gauss-Seidel) and the master loop.
+
+Timing convention. Our components enforce their equations at the END of each step with the
+inputs set before ``doStep``. So the value given to an input before the step t_k → t_{k+1} is a
+prediction of its source at t_{k+1}: "zoh" holds the value at t_k, "linear" extrapolates the
+last two communication points, 2 u_k − u_{k−1} (zoh on the first step). Communication points
+come from a step counter, t_k = t0 + k h, never from a running sum.
+
+Interface defect of a connection over a step: |source value at t_{k+1} − input value used|,
+in the connection's unit. The step's residual, which the iterative scheme drives below its
+tolerance, is the largest defect relative to the largest |value| that connection has carried
+so far; the run's ``max_interface_residual`` divides by the amplitude over the whole run.
+Integer and String connections are always held (zoh) and have no defect.
+"""
+from __future__ import annotations
+
+import abc
+import contextlib
+import math
+import signal
+import threading
+import time as clock
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from .observers import Observer
+from .slaves import SlaveError
+from .system import System, SystemError
+
+EXTRAPOLATIONS = ("zoh", "linear")
+# relative mismatch accepted between (t_end − t0) / h and the nearest whole number of steps
+_STEP_DIVISION_TOLERANCE = 1e-9
+
+Outputs = dict[str, dict[str, Any]]   # {slave: {output: value}}
+
+
+@dataclass(frozen=True)
+class _Link:
+    """One connection, resolved: source and target slave and variable, and whether it is Real."""
+
+    source_slave: str
+    source_variable: str
+    target_slave: str
+    target_variable: str
+    real: bool
+
+
+@dataclass(frozen=True)
+class StepReport:
+    """One step: residual [1] and defects (per connection, its unit; module docstring), passes."""
+
+    residual: float
+    iterations: int
+    defects: list[float]
+
+
+class Exchange:
+    """The values on the connections: source outputs at the last two communication points.
+
+    Parameters
+    ----------
+    system : System
+        A checked system.
+    observed : list[tuple[str, str]]
+        (slave, output) pairs observers read, besides the connection sources.
+    """
+
+    def __init__(self, system: System, observed: list[tuple[str, str]]):
+        self.slaves = system.slaves
+        self.links = [_Link(c.source_slave, c.source_variable, c.target_slave,
+                            c.target_variable, system.port(c.source).type == "Real")
+                      for c in system.connections]
+        self.into = {name: [i for i, link in enumerate(self.links) if link.target_slave == name]
+                     for name in self.slaves}
+        needed = {name: dict() for name in self.slaves}   # ordered sets of output names
+        for link in self.links:
+            needed[link.source_slave][link.source_variable] = None
+        for slave, variable in observed:
+            needed[slave][variable] = None
+        self.needed = {name: list(names) for name, names in needed.items()}
+        self.current: Outputs = {}
+        self.previous: Outputs | None = None
+        self.scale = [0.0] * len(self.links)   # max |value| carried so far, per connection
+
+    def read(self, name: str) -> dict[str, Any]:
+        """The outputs of slave ``name`` that connections or observers need."""
+        return self.slaves[name].get_outputs(self.needed[name]) if self.needed[name] else {}
+
+    def source_value(self, outputs: Outputs, i: int) -> Any:
+        link = self.links[i]
+        return outputs[link.source_slave][link.source_variable]
+
+    def predict(self, i: int, extrapolation: str) -> Any:
+        """The value of connection ``i`` predicted at the end of the coming step."""
+        now = self.source_value(self.current, i)
+        if extrapolation == "linear" and self.links[i].real and self.previous is not None:
+            return 2.0 * now - self.source_value(self.previous, i)
+        return now
+
+    def advance(self, outputs: Outputs) -> None:
+        """Make ``outputs`` the values at the newest communication point."""
+        self.previous, self.current = (self.current or None), outputs
+        for i, link in enumerate(self.links):
+            if link.real:
+                self.scale[i] = max(self.scale[i], abs(self.source_value(outputs, i)))
+
+    def compare(self, outputs: Outputs, used: dict[int, Any], iterations: int) -> StepReport:
+        """The defects of the inputs ``used`` against the source values in ``outputs``."""
+        defects, residual = [0.0] * len(self.links), 0.0
+        for i, link in enumerate(self.links):
+            if link.real:
+                new = self.source_value(outputs, i)
+                defects[i] = abs(new - used[i])
+                if defects[i]:
+                    scale = max(self.scale[i], abs(new), abs(used[i]))
+                    residual = max(residual, defects[i] / scale)
+        return StepReport(residual, iterations, defects)
+
+
+class Algorithm(abc.ABC):
+    """How slaves are stepped and values transferred over one communication step."""
+
+    def order(self, system: System) -> list[str]:
+        """Order of initialisation (and of stepping, for Gauss-Seidel): the system's order."""
+        return list(system.slaves)
+
+    def check(self, system: System) -> None:
+        """Raise ValueError if this algorithm cannot run ``system``."""
+
+    @abc.abstractmethod
+    def advance(self, exchange: Exchange, t: float, h: float) -> tuple[Outputs, StepReport]:
+        """Step every slave from ``t`` to ``t + h`` [s]; return the outputs at ``t + h``."""
+
+
+def _check_extrapolation(extrapolation: str) -> str:
+    if extrapolation not in EXTRAPOLATIONS:
+        raise ValueError(f"extrapolation {extrapolation!r} not in {EXTRAPOLATIONS}")
+    return extrapolation
+
+
+class Jacobi(Algorithm):
+    """All slaves step in parallel from the time-t_k values: a one-step delay per connection.
+
+    Parameters
+    ----------
+    extrapolation : {"zoh", "linear"}
+        Prediction of every input at the end of the step.
+    """
+
+    def __init__(self, extrapolation: str = "zoh"):
+        self.extrapolation = _check_extrapolation(extrapolation)
+
+    def advance(self, exchange: Exchange, t: float, h: float) -> tuple[Outputs, StepReport]:
+        used = {i: exchange.predict(i, self.extrapolation) for i in range(len(exchange.links))}
+        for name, slave in exchange.slaves.items():
+            if exchange.into[name]:
+                slave.set_inputs({exchange.links[i].target_variable: used[i]
+                                  for i in exchange.into[name]})
+        for slave in exchange.slaves.values():
+            slave.do_step(t, h)
+        outputs = {name: exchange.read(name) for name in exchange.slaves}
+        return outputs, exchange.compare(outputs, used, 1)
+
+
+class GaussSeidel(Algorithm):
+    """Slaves step one after the other in ``order``.
+
+    A slave receives the t_{k+1} outputs of the slaves stepped before it in this step, and the
+    predictions (``extrapolation``) of the others' values.
+
+    Parameters
+    ----------
+    order : list[str]
+        Every slave name exactly once.
+    extrapolation : {"zoh", "linear"}
+        Prediction of inputs whose source has not stepped yet.
+    """
+
+    def __init__(self, order: list[str], extrapolation: str = "zoh"):
+        self._order = list(order)
+        self.extrapolation = _check_extrapolation(extrapolation)
+
+    def order(self, system: System) -> list[str]:
+        return list(self._order)
+
+    def check(self, system: System) -> None:
+        if sorted(self._order) != sorted(system.slaves):
+            raise SystemError(f"Gauss-Seidel order {self._order} must name every slave of "
+                              f"the system once: {list(system.slaves)}")
+
+    def advance(self, exchange: Exchange, t: float, h: float) -> tuple[Outputs, StepReport]:
+        outputs, used = _sequential_pass(
+            exchange, self._order, t, h, lambda i: exchange.predict(i, self.extrapolation))
+        return outputs, exchange.compare(outputs, used, 1)
+
+
+def _sequential_pass(exchange: Exchange, order: list[str], t: float, h: float,
+                     guess: Callable[[int], Any]) -> tuple[Outputs, dict[int, Any]]:
+    """One Gauss-Seidel pass; ``guess(i)`` gives connection ``i`` while its source waits."""
+    outputs: Outputs = {}
+    used: dict[int, Any] = {}
+    for name in order:
+        for i in exchange.into[name]:
+            link = exchange.links[i]
+            stepped = link.source_slave in outputs
+            used[i] = outputs[link.source_slave][link.source_variable] if stepped else guess(i)
+        slave = exchange.slaves[name]
+        if exchange.into[name]:
+            slave.set_inputs({exchange.links[i].target_variable: used[i]
+                              for i in exchange.into[name]})
+        slave.do_step(t, h)
+        outputs[name] = exchange.read(name)
+    return outputs, used
+
+
+class IterativeGaussSeidel(GaussSeidel):
+    """Gauss-Seidel passes repeated from saved states until the interface residual converges.
+
+    Each step saves every slave's state, runs a pass (the first with linearly extrapolated
+    inputs, later ones with the previous pass's end-of-step outputs), and restores and repeats
+    while the residual exceeds ``tolerance``, at most ``max_iterations`` passes; the last pass
+    is kept and its residual reported. Every slave must be able to roll back.
+
+    Parameters
+    ----------
+    order : list[str]
+        Every slave name exactly once.
+    tolerance : float
+        Accepted relative interface residual [1].
+    max_iterations : int
+        Most passes per step.
+    """
+
+    def __init__(self, order: list[str], tolerance: float = 1e-10, max_iterations: int = 10):
+        super().__init__(order, "linear")
+        if not tolerance > 0.0:
+            raise ValueError(f"tolerance = {tolerance!r}: must be > 0")
+        if max_iterations < 1:
+            raise ValueError(f"max_iterations = {max_iterations!r}: must be >= 1")
+        self.tolerance, self.max_iterations = tolerance, int(max_iterations)
+
+    def check(self, system: System) -> None:
+        super().check(system)
+        fixed = [name for name, slave in system.slaves.items() if not slave.can_rollback]
+        if fixed:
+            raise ValueError(f"iterative Gauss-Seidel needs rollback, but slave {fixed[0]!r} "
+                             "cannot save and restore its state")
+
+    def advance(self, exchange: Exchange, t: float, h: float) -> tuple[Outputs, StepReport]:
+        slaves = [exchange.slaves[name] for name in self._order]
+        tokens = [slave.save_state() for slave in slaves]
+        last: Outputs | None = None   # end-of-step outputs of the previous pass
+
+        def guess(i: int) -> Any:
+            if last is None:
+                return exchange.predict(i, "linear")
+            return exchange.source_value(last, i)
+
+        iteration = 0
+        try:
+            while True:
+                iteration += 1
+                outputs, used = _sequential_pass(exchange, self._order, t, h, guess)
+                report = exchange.compare(outputs, used, iteration)
+                if report.residual <= self.tolerance or iteration == self.max_iterations:
+                    return outputs, report
+                for slave, token in zip(slaves, tokens):
+                    slave.restore_state(token)
+                last = outputs
+        finally:
+            for slave, token in zip(slaves, tokens):
+                slave.free_state(token)
+
+
+@dataclass
+class RunResult:
+    """What a run produced, complete or not.
+
+    Attributes
+    ----------
+    times : ndarray
+        Communication points recorded [s], t0 first.
+    records : dict[str, ndarray]
+        Every observer's arrays, one value per recorded time.
+    complete : bool
+        False if the run was interrupted or a slave failed.
+    steps : int
+        Communication steps done.
+    residuals, iterations : ndarray (steps,)
+        Residual of each step (relative to the amplitude so far) [1] and its passes.
+    interface_defects : ndarray (steps, connections)
+        |source value − input used| of every step and connection [the connection's unit].
+    interface_scale : ndarray (connections,)
+        Largest |value| each connection carried [its unit].
+    error : SlaveError or None
+        Why the run stopped early (slave, time [s], message), if a slave failed.
+    wall_time_s : float
+        Wall-clock time of the run [s].
+    """
+
+    times: np.ndarray
+    records: dict[str, np.ndarray]
+    complete: bool
+    steps: int
+    residuals: np.ndarray
+    iterations: np.ndarray
+    interface_defects: np.ndarray
+    interface_scale: np.ndarray
+    error: SlaveError | None = None
+    wall_time_s: float = 0.0
+
+    @property
+    def max_interface_residual(self) -> float:
+        """Largest defect relative to its connection's amplitude over the run [1] (0 if none)."""
+        if not self.interface_defects.size:
+            return 0.0
+        scale = np.maximum(self.interface_scale, np.finfo(float).tiny)
+        return float(np.max(self.interface_defects / scale))
+
+
+def step_count(t0: float, t_end: float, h: float) -> int:
+    """Number of steps of ``h`` [s] from ``t0`` to ``t_end`` [s]; ValueError unless it divides."""
+    span = t_end - t0
+    if not (math.isfinite(span) and span > 0.0):
+        raise ValueError(f"t_end = {t_end!r} s must be after t0 = {t0!r} s")
+    n = round(span / h)
+    if n < 1 or abs(n * h - span) > _STEP_DIVISION_TOLERANCE * span:
+        raise ValueError(f"step {h!r} s does not divide the interval [{t0!r}, {t_end!r}] s "
+                         "into a whole number of steps")
+    return n
+
+
+@contextlib.contextmanager
+def _deferred_interrupt():
+    """Turn the first Ctrl-C into a flag checked between steps; a second one interrupts now.
+
+    Only the main thread can own a signal handler; elsewhere a KeyboardInterrupt is caught by
+    the loop instead.
+    """
+    flag = {"set": False}
+    if threading.current_thread() is not threading.main_thread():
+        yield flag
+        return
+
+    def handler(signum, frame):
+        if flag["set"]:
+            raise KeyboardInterrupt
+        flag["set"] = True
+
+    previous = signal.signal(signal.SIGINT, handler)
+    try:
+        yield flag
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+class Master:
+    """Runs a system with a fixed communication step, from a step counter.
+
+    Initialisation at ``t0``: parameters are applied, then the slaves are initialised one by
+    one in the algorithm's order; before its ``initialize`` each slave receives the ``t0``
+    outputs of the slaves already initialised that feed it, while inputs from slaves later in
+    the order keep their start values (FMI 2 gives no outputs before the end of
+    initialisation, so an algebraic loop at ``t0`` is broken where the order puts it: put
+    first the slaves whose ``t0`` outputs do not depend on their inputs).
+
+    Parameters
+    ----------
+    system : System
+        Slaves, connections and parameters.
+    algorithm : Algorithm
+        Jacobi, GaussSeidel or IterativeGaussSeidel.
+    step : float
+        Communication step h [s], > 0.
+    t0 : float
+        Start time [s].
+    observers : list[Observer]
+        Read-only observers, called at t0 and after every step.
+    """
+
+    def __init__(self, system: System, algorithm: Algorithm, step: float, t0: float = 0.0,
+                 observers: list[Observer] = ()):
+        if not (math.isfinite(step) and step > 0.0):
+            raise ValueError(f"step = {step!r} s: must be a finite number > 0")
+        self.system, self.algorithm = system, algorithm
+        self.step, self.t0 = float(step), float(t0)
+        self.observers = list(observers)
+        self._used = False
+
+    def run(self, t_end: float, on_step: Callable[[int, int, float], None] | None = None
+            ) -> RunResult:
+        """Run from ``t0`` to ``t_end`` [s] and terminate the slaves.
+
+        The structure, the step and the algorithm are checked before any slave is
+        initialised (SystemError / ValueError). A SlaveError or a Ctrl-C stops the run after
+        the last complete step, with ``complete = False`` and everything recorded so far.
+
+        Parameters
+        ----------
+        t_end : float
+            End time [s]; ``(t_end - t0) / step`` must be a whole number (to 1e-9 relative).
+        on_step : callable, optional
+            ``on_step(steps_done, total_steps, t)`` after every step, t [s].
+        """
+        if self._used:
+            raise RuntimeError("a Master runs once: build a new one with fresh slaves")
+        n = step_count(self.t0, t_end, self.step)
+        self.system.check()
+        self.algorithm.check(self.system)
+        observed = [endpoint for o in self.observers for endpoint in o.start(self.system)]
+        exchange = Exchange(self.system, observed)
+        self._used = True
+        started = clock.perf_counter()
+        times, reports, error, stopped = [], [], None, False
+        try:
+            with _deferred_interrupt() as interrupt:
+                try:
+                    self._initialize(exchange)
+                    self._observe(times, self.t0, exchange.current)
+                    for k in range(n):
+                        outputs, report = self.algorithm.advance(
+                            exchange, self.t0 + k * self.step, self.step)
+                        exchange.advance(outputs)
+                        reports.append(report)
+                        t = self.t0 + (k + 1) * self.step
+                        self._observe(times, t, outputs)
+                        if on_step is not None:
+                            on_step(k + 1, n, t)
+                        if interrupt["set"]:
+                            stopped = True
+                            break
+                except SlaveError as failure:
+                    error = failure
+                except KeyboardInterrupt:
+                    stopped = True
+        finally:
+            self._terminate()
+        return RunResult(
+            times=np.array(times), records=self._records(len(times)),
+            complete=error is None and not stopped, steps=len(reports),
+            residuals=np.array([r.residual for r in reports], float),
+            iterations=np.array([r.iterations for r in reports], int),
+            interface_defects=np.array([r.defects for r in reports], float).reshape(
+                len(reports), len(exchange.links)),
+            interface_scale=np.array(exchange.scale, float),
+            error=error, wall_time_s=clock.perf_counter() - started)
+
+    def _initialize(self, exchange: Exchange) -> None:
+        self.system.apply_parameters()
+        outputs: Outputs = {}
+        for name in self.algorithm.order(self.system):
+            slave = self.system.slaves[name]
+            slave.set_inputs({exchange.links[i].target_variable: exchange.source_value(outputs, i)
+                              for i in exchange.into[name]
+                              if exchange.links[i].source_slave in outputs})
+            slave.initialize(self.t0)
+            outputs[name] = exchange.read(name)
+        exchange.advance(outputs)
+
+    def _observe(self, times: list[float], t: float, outputs: Outputs) -> None:
+        times.append(t)
+        for observer in self.observers:
+            observer.observe(t, outputs)
+
+    def _records(self, count: int) -> dict[str, np.ndarray]:
+        """Every observer's arrays, cut to the ``count`` times recorded completely."""
+        records: dict[str, np.ndarray] = {}
+        for observer in self.observers:
+            records.update({k: v[:count] for k, v in observer.arrays().items()})
+        return records
+
+    def _terminate(self) -> None:
+        """Terminate every slave, reporting none of their errors over the run's own."""
+        for slave in self.system.slaves.values():
+            with contextlib.suppress(SlaveError):
+                slave.terminate()

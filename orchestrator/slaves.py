@@ -1,0 +1,344 @@
+"""Slaves: one interface over an FMU (through fmpy) and over an in-process ``PortedComponent``.
+
+Lifecycle of every slave, as the master drives it::
+
+    set_parameters(values) → set_inputs(values)* → initialize(t0) → { set_inputs → do_step }*
+    → terminate()
+
+``get_outputs`` is valid from ``initialize`` on. Inputs set before ``initialize`` are applied at
+initialisation (the FMU receives them in initialization mode). ``save_state`` /
+``restore_state`` / ``free_state`` exist when ``can_rollback`` is true. Any failure of the
+model raises ``SlaveError`` carrying the slave's name, the time and the model's messages, so
+the two kinds of slave fail in the same way.
+"""
+from __future__ import annotations
+
+import abc
+import itertools
+import shutil
+from ctypes import byref
+from pathlib import Path
+from typing import Any, Iterable
+
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException, calloc, free
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Error)
+from fmpy.logging import addLoggerProxy
+
+from components.ports import Port, PortedComponent
+
+_CAUSALITIES = ("parameter", "input", "output")
+_TYPES = ("Real", "Integer", "String")
+
+
+class SlaveError(RuntimeError):
+    """A slave failed: ``slave`` (name), ``time`` [s] (None before initialisation), ``message``."""
+
+    def __init__(self, slave: str, time: float | None, message: str):
+        self.slave, self.time, self.message = slave, time, message
+        where = "before initialisation" if time is None else f"at t = {time!r} s"
+        super().__init__(f"slave {slave!r} failed {where}: {message}")
+
+
+class Slave(abc.ABC):
+    """A simulation unit addressed by variable name; see the module docstring for the lifecycle."""
+
+    def __init__(self, name: str):
+        self.name = name
+
+    @abc.abstractmethod
+    def ports(self) -> dict[str, Port]:
+        """{variable name: Port} of every parameter, input and output (causality, unit, type)."""
+
+    @abc.abstractmethod
+    def set_parameters(self, values: dict[str, Any]) -> None:
+        """Set parameters (before ``initialize``); an unknown name raises SlaveError."""
+
+    @abc.abstractmethod
+    def initialize(self, t0: float) -> None:
+        """Build the model at the start time ``t0`` [s]; afterwards every output is valid."""
+
+    @abc.abstractmethod
+    def set_inputs(self, values: dict[str, Any]) -> None:
+        """Set input values (held over the next ``do_step``)."""
+
+    @abc.abstractmethod
+    def get_outputs(self, names: Iterable[str] | None = None) -> dict[str, Any]:
+        """{name: value} of the listed outputs (all outputs if ``names`` is None)."""
+
+    @abc.abstractmethod
+    def do_step(self, t: float, h: float) -> None:
+        """Advance from ``t`` to ``t + h`` [s] with the inputs as set."""
+
+    @property
+    @abc.abstractmethod
+    def can_rollback(self) -> bool:
+        """True if ``save_state`` / ``restore_state`` / ``free_state`` are available."""
+
+    @abc.abstractmethod
+    def save_state(self) -> Any:
+        """An opaque token of the complete current state."""
+
+    @abc.abstractmethod
+    def restore_state(self, token: Any) -> None:
+        """Return to the state saved as ``token`` (the token stays valid)."""
+
+    @abc.abstractmethod
+    def free_state(self, token: Any) -> None:
+        """Release the state saved as ``token``."""
+
+    @abc.abstractmethod
+    def terminate(self) -> None:
+        """End the simulation and release the model."""
+
+    def _unknown(self, names: Iterable[str], causality: str) -> None:
+        """Raise SlaveError if any of ``names`` is not a port of this causality."""
+        ports = self.ports()
+        bad = sorted(n for n in names if n not in ports or ports[n].causality != causality)
+        if bad:
+            raise SlaveError(self.name, None, f"no {causality} named {bad[0]!r}")
+
+
+class InProcessSlave(Slave):
+    """A ``PortedComponent`` subclass driven directly, constructed at ``initialize``.
+
+    Parameters
+    ----------
+    component_class : type[PortedComponent]
+        The component; its ``PORTS`` table is the slave's port table.
+    name : str
+        Instance name of the slave in the system.
+    """
+
+    def __init__(self, component_class: type[PortedComponent], name: str):
+        super().__init__(name)
+        self.component_class = component_class
+        self._ports = {p.name: p for p in component_class.PORTS}
+        self._parameters: dict[str, Any] = {}
+        self._pending_inputs: dict[str, Any] = {}
+        self.model: PortedComponent | None = None
+        self._states: dict[int, dict] = {}
+        self._tokens = itertools.count()
+
+    def ports(self) -> dict[str, Port]:
+        return dict(self._ports)
+
+    def set_parameters(self, values: dict[str, Any]) -> None:
+        self._unknown(values, "parameter")
+        self._parameters.update(values)
+
+    def _guarded(self, time: float | None, call, *args):
+        """Run a component call; its ValueError/RuntimeError becomes a SlaveError at ``time``."""
+        try:
+            return call(*args)
+        except (ValueError, RuntimeError) as error:
+            raise SlaveError(self.name, time, str(error)) from error
+
+    def initialize(self, t0: float) -> None:
+        def build():
+            model = self.component_class(**self._parameters)
+            model.set_inputs(**self._pending_inputs)
+            model.initialize(t0)
+            return model
+        self.model = self._guarded(t0, build)
+
+    def set_inputs(self, values: dict[str, Any]) -> None:
+        if self.model is None:
+            self._unknown(values, "input")
+            self._pending_inputs.update(values)
+        else:
+            self._guarded(self.model.time, lambda: self.model.set_inputs(**values))
+
+    def get_outputs(self, names: Iterable[str] | None = None) -> dict[str, Any]:
+        outputs = self.model.outputs()
+        return outputs if names is None else {n: outputs[n] for n in names}
+
+    def do_step(self, t: float, h: float) -> None:
+        self._guarded(t, self.model.step, t, h)
+
+    @property
+    def can_rollback(self) -> bool:
+        return True
+
+    def save_state(self) -> int:
+        token = next(self._tokens)
+        self._states[token] = self.model.get_state()
+        return token
+
+    def restore_state(self, token: int) -> None:
+        self.model.set_state(self._states[token])
+
+    def free_state(self, token: int) -> None:
+        del self._states[token]
+
+    def terminate(self) -> None:
+        self.model = None
+        self._states.clear()
+
+
+class FMUSlave(Slave):
+    """An FMI 2 co-simulation FMU driven through fmpy's ``FMU2Slave``, addressed by name.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.fmu`` file; it is extracted to a temporary folder removed at ``terminate``.
+    name : str
+        Instance name of the slave (also the FMU instance name).
+
+    Notes
+    -----
+    Rollback is offered only if the model description declares ``canGetAndSetFMUstate``
+    (pythonfmu answers ``getFMUstate`` even when it does not). The FMU's log messages are
+    collected in ``log`` as (status, message); a failed call or a non-OK ``doStep`` raises
+    SlaveError with the messages logged since the call began.
+    """
+
+    def __init__(self, path: str | Path, name: str):
+        super().__init__(name)
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise SlaveError(name, None, f"no FMU file {str(self.path)!r}")
+        md = read_model_description(str(self.path))
+        self._variables = {v.name: v for v in md.modelVariables
+                           if v.causality in _CAUSALITIES and v.type in _TYPES}
+        self._ports = {n: _port_of(v) for n, v in self._variables.items()}
+        self._can_rollback = bool(md.coSimulation.canGetAndSetFMUstate)
+        self.log: list[tuple[int, str]] = []
+        self._unzipped = extract(str(self.path))
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._unzipped,
+                             modelIdentifier=md.coSimulation.modelIdentifier,
+                             instanceName=name)
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log_message)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(self._callbacks))
+        self._parameters: dict[str, Any] = {}
+        self._pending_inputs: dict[str, Any] = {}
+        self._initialized = False
+        self._time: float | None = None
+        self._call(self.fmu.instantiate, loggingOn=True, callbacks=self._callbacks)
+
+    def _log_message(self, environment, instance_name, status, category, message) -> None:
+        self.log.append((status, message.decode(errors="replace")))
+
+    def _call(self, function, *args, **kwargs):
+        """Call an FMI function; a failure status or a logged error raises SlaveError."""
+        first = len(self.log)
+        try:
+            result = function(*args, **kwargs)
+        except FMICallException as error:
+            raise SlaveError(self.name, self._time, self._messages(first, str(error))) from error
+        if any(status >= fmi2Error for status, _ in self.log[first:]):
+            raise SlaveError(self.name, self._time, self._messages(first, function.__name__))
+        return result
+
+    def _messages(self, first: int, fallback: str) -> str:
+        lines = [message for _, message in self.log[first:]]
+        return "; ".join(lines) if lines else fallback
+
+    def ports(self) -> dict[str, Port]:
+        return dict(self._ports)
+
+    def set_parameters(self, values: dict[str, Any]) -> None:
+        self._unknown(values, "parameter")
+        self._parameters.update(values)
+
+    def _set(self, values: dict[str, Any]) -> None:
+        """Set variables by value reference, grouped by type."""
+        groups: dict[str, tuple[list[int], list[Any]]] = {t: ([], []) for t in _TYPES}
+        for name, value in values.items():
+            variable = self._variables[name]
+            refs, vals = groups[variable.type]
+            refs.append(variable.valueReference)
+            vals.append(self._ports[name].coerce(value))
+        setters = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
+                   "String": lambda r, v: self.fmu.setString(r, [s.encode() for s in v])}
+        for kind, (refs, vals) in groups.items():
+            if refs:
+                self._call(setters[kind], refs, vals)
+
+    def initialize(self, t0: float) -> None:
+        self._time = float(t0)
+        self._call(self.fmu.setupExperiment, startTime=self._time)
+        self._call(self.fmu.enterInitializationMode)
+        self._guard_values(lambda: self._set({**self._parameters, **self._pending_inputs}))
+        self._call(self.fmu.exitInitializationMode)
+        self._initialized = True
+
+    def _guard_values(self, call) -> None:
+        """A value the port table rejects (wrong type, not finite) becomes a SlaveError."""
+        try:
+            call()
+        except ValueError as error:
+            raise SlaveError(self.name, self._time, str(error)) from error
+
+    def set_inputs(self, values: dict[str, Any]) -> None:
+        self._unknown(values, "input")
+        if self._initialized:
+            self._guard_values(lambda: self._set(values))
+        else:
+            self._pending_inputs.update(values)
+
+    def get_outputs(self, names: Iterable[str] | None = None) -> dict[str, Any]:
+        if names is None:
+            names = [n for n, p in self._ports.items() if p.causality == "output"]
+        names = list(names)
+        out: dict[str, Any] = {}
+        for kind, getter in (("Real", self.fmu.getReal), ("Integer", self.fmu.getInteger),
+                             ("String", self.fmu.getString)):
+            chosen = [n for n in names if self._variables[n].type == kind]
+            if chosen:
+                values = self._call(getter, [self._variables[n].valueReference for n in chosen])
+                if kind == "String":
+                    values = [v.decode() for v in values]
+                out.update(zip(chosen, values))
+        return {n: out[n] for n in names}
+
+    def do_step(self, t: float, h: float) -> None:
+        self._time = float(t)
+        self._call(self.fmu.doStep, currentCommunicationPoint=t, communicationStepSize=h)
+
+    @property
+    def can_rollback(self) -> bool:
+        return self._can_rollback
+
+    def save_state(self) -> Any:
+        self._require_rollback()
+        return self._call(self.fmu.getFMUstate)
+
+    def restore_state(self, token: Any) -> None:
+        self._require_rollback()
+        self._call(self.fmu.setFMUstate, token)
+
+    def free_state(self, token: Any) -> None:
+        self._require_rollback()
+        self._call(self.fmu.freeFMUstate, token)
+
+    def _require_rollback(self) -> None:
+        if not self._can_rollback:
+            raise SlaveError(self.name, self._time,
+                             "the FMU does not declare canGetAndSetFMUstate: no rollback")
+
+    def terminate(self) -> None:
+        try:
+            if self._initialized:
+                self._call(self.fmu.terminate)
+        finally:
+            self.fmu.freeInstance()
+            shutil.rmtree(self._unzipped, ignore_errors=True)
+
+
+def _port_of(variable) -> Port:
+    """The Port of one fmpy ScalarVariable; a variable without a unit gets the empty unit."""
+    return Port(variable.name, variable.causality, variable.unit or "",
+                variable.description or "", _start_of(variable), variable.type)
+
+
+def _start_of(variable) -> Any:
+    """The start value of a variable as its Python type (None for outputs without one)."""
+    if variable.start is None:
+        return None
+    return {"Real": float, "Integer": int, "String": str}[variable.type](variable.start)

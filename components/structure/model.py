@@ -15,6 +15,7 @@ import numpy as np
 
 from components.analysis.equilibrium import solve_equilibrium
 from components.analysis.modes import natural_modes, rayleigh_beta
+from components.environment.orbit import CircularOrbit
 from components.ports import Port, PortedComponent
 from components.structure.dynamics import PanelDynamics, PanelState
 from components.structure.floating_frame import FloatingFrameModel
@@ -61,7 +62,7 @@ def port_table(nx: int = 15, ny: int = 14) -> tuple[Port, ...]:
         *(Port(f"{a}_acceleration", "input", "rad/s2", f"{a} Euler-angle acceleration", 0.0)
           for a in _AXES),
         Port("orbit_rate", "input", "rad/s", "Orbital rate n (fixed after initialisation)",
-             1.1067833e-3),
+             CircularOrbit.from_altitude(500e3).rate),
         Port("temperature_difference", "input", "K", "Panel delta_T = T_top - T_bottom", 0.0),
         *(Port(f"torque_{ax}", "output", "N m",
                f"Coupling torque of the panel on the attitude about {ax}_B "

@@ -3,9 +3,16 @@
 The FMU variables are generated from the component's ``PORTS`` table, so the FMU holds no
 physics and no variable list of its own. Lifecycle, as FMI 2 co-simulation sees it:
 
-- before ``exitInitializationMode`` the importer sets parameters and inputs (stored only);
-- ``exitInitializationMode`` constructs the component with those parameters, sets the inputs
-  and calls ``initialize(t0)``, so every output is valid at ``t0`` [s];
+- before ``exitInitializationMode`` the importer sets parameters and inputs (stored);
+- a get (``getReal``/``getInteger``/``getString``) in initialization mode answers outputs that
+  reflect the parameters and inputs set so far, as FMI 2 requires (libcosim reads them there to
+  propagate initial values along its connections): the component is constructed, given the
+  inputs and ``initialize(t0)``-ed on the first such get and again only when a parameter or
+  input changed since the last construction (a Structure construction costs 0.2–0.5 s). A
+  construction that fails there is silent: the outputs keep their start values;
+- ``exitInitializationMode`` keeps the component built from the current values, or constructs
+  it (as above) if none was or something changed since, so every output is valid at ``t0``
+  [s], and logs the error of a failed construction;
 - ``doStep`` sets the inputs, calls ``step(t, h)`` and caches the outputs.
 
 A ``ValueError`` or ``RuntimeError`` of the component (non-finite input, non-physical
@@ -75,7 +82,9 @@ class ComponentSlave(Fmi2Slave):
         self.values: dict[str, Any] = {p.name: p.start for p in self.component.PORTS}
         self.model: PortedComponent | None = None
         self.start_time = 0.0
-        self.init_error: Exception | None = None   # why exitInitializationMode failed
+        self.init_error: Exception | None = None   # why the last construction failed
+        self.initializing = False                  # between enter/exitInitializationMode
+        self._built_from: tuple | None = None      # what the last construction was built from
         for port in self.component.PORTS:
             self.register_variable(self._variable(port))
 
@@ -112,8 +121,21 @@ class ComponentSlave(Fmi2Slave):
         """Remember the start time ``t0`` [s] for ``initialize``."""
         self.start_time = float(start_time)
 
-    def exit_initialization_mode(self) -> None:
-        """Construct and initialise the component so the outputs are valid at ``t0``."""
+    def enter_initialization_mode(self) -> None:
+        """From now until ``exitInitializationMode`` a get computes the outputs (see the module)."""
+        self.initializing = True
+
+    def _build_key(self) -> tuple:
+        """What a construction depends on: parameters, inputs and ``t0``."""
+        return (self._values_of("parameter"), self._values_of("input"), self.start_time)
+
+    def _construct(self) -> Exception | None:
+        """Construct and initialise the component from the current values; the error or None.
+
+        Records what it was built from (see ``_outputs_current``). On failure the model is
+        dropped and the outputs are reset to their start values.
+        """
+        self._built_from = self._build_key()
         try:
             model = self.component(**self._values_of("parameter"))
             model.set_inputs(**self._values_of("input"))
@@ -122,7 +144,38 @@ class ComponentSlave(Fmi2Slave):
             self._cache_outputs()
         except (ValueError, RuntimeError) as error:
             self.model, self.init_error = None, error
-            self._fail("exitInitializationMode", error)
+            self.values.update({p.name: p.start for p in self.component.ports("output")})
+            return error
+        self.init_error = None
+        return None
+
+    def _changed_since_construction(self) -> bool:
+        return self._built_from is None or self._built_from != self._build_key()
+
+    def _outputs_current(self) -> None:
+        """In initialization mode, reconstruct if a parameter or input changed (errors silent)."""
+        if self.initializing and self._changed_since_construction():
+            self._construct()
+
+    def get_real(self, vrs):
+        self._outputs_current()
+        return super().get_real(vrs)
+
+    def get_integer(self, vrs):
+        self._outputs_current()
+        return super().get_integer(vrs)
+
+    def get_string(self, vrs):
+        self._outputs_current()
+        return super().get_string(vrs)
+
+    def exit_initialization_mode(self) -> None:
+        """Keep or (re)construct the component so the outputs are valid at ``t0``."""
+        self.initializing = False
+        if self._changed_since_construction():
+            self._construct()
+        if self.init_error is not None:
+            self._fail("exitInitializationMode", self.init_error)
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         """Advance the component from ``current_time`` by ``step_size`` [s]; False on failure."""

@@ -19,7 +19,9 @@ from orchestrator.scenario import Scenario, ScenarioError
 
 DEFINITIONS = ("undamped", "gyroscopic")   # K φ = ω² M φ (the paper's); with G
 OUTPUTS = ("summary.json", "equilibrium_nodes.csv", "modes.csv", "sweep.csv", "deformation.png",
-           "tension.png", "modes_undamped.png", "modes_gyroscopic.png", "sweep.png")
+           "tension.png", "modes_undamped.png", "modes_gyroscopic.png", "sweep.png",
+           "timeseries.csv", "fields.npz", "euler_angles.png", "slack.png",
+           "deformation_history.png")
 SHARES = ("roll", "pitch", "yaw", "panel")
 
 
@@ -135,7 +137,20 @@ def _run_sweep(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
     return out
 
 
-_RUNNERS = {"equilibrium": _run_configuration, "modes": _run_configuration, "sweep": _run_sweep}
+def _run_simulation(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
+    from orchestrator import simulate
+
+    run = simulate.simulate(scenario)
+    simulate.write(scenario, run, out_dir)
+    out: dict[str, Any] = {"simulate": simulate.summary(scenario, run)}
+    if run.error:
+        out["error"] = (f"{run.error['slave']} failed at t = {run.error['time_s']} s: "
+                        f"{run.error['message']}")
+    return out
+
+
+_RUNNERS = {"equilibrium": _run_configuration, "modes": _run_configuration, "sweep": _run_sweep,
+            "simulate": _run_simulation}
 
 
 def _no_equilibrium(exc: NoStableEquilibrium) -> str:

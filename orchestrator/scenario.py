@@ -19,8 +19,14 @@ from typing import Any, Callable, Iterable
 from components.environment.orbit import CircularOrbit
 from components.structure.params import JOINT_MODELS, StructureParams
 
-KINDS = ("equilibrium", "modes", "sweep")
-SWEEP_ANALYSES = ("equilibrium", "modes")
+KINDS = ("equilibrium", "modes", "sweep", "simulate")
+SWEEP_ANALYSES = ("equilibrium", "modes", "simulate")
+ALGORITHMS = ("jacobi", "gauss-seidel", "iterative")
+SOLVERS = ("cosim", "monolithic")
+EXTRAPOLATIONS = ("zoh", "linear")
+DYNAMIC_SECTIONS = ("simulation", "initial")   # only for simulate runs
+FMU_KEYS = {name: f"simulation.{name.lower()}_fmu" for name in ("Environment", "Attitude",
+                                                                  "Structure")}
 DEFAULT_ALTITUDE_m = 500e3                    # the paper's LEO [m]
 SWEEPABLE_SECTIONS = ("panel", "bus", "tethers", "orbit", "thermal")
 EXCLUSIVE = {"orbit.altitude": "orbit.radius", "orbit.radius": "orbit.altitude"}
@@ -105,7 +111,35 @@ SCHEMA: dict[str, Key] = {
     "orbit.altitude": Key(float, "m", "circular orbit altitude (default 500 km)", _positive),
     "orbit.radius": Key(float, "m", "circular orbit radius (instead of altitude)", _positive),
     "thermal.delta_T": Key(float, "K", "δT = T_top − T_bottom, top facing the bus", default=0.0),
+    "thermal.profile": Key(str, "", "δT over the orbit (simulate): constant (thermal.delta_T), "
+                           "paper (Fig. 16) or a CSV file (true anomaly [rad], δT [K])",
+                           default="constant"),
+    "thermal.amplitude": Key(float, "1", "scale of the δT profile (Fig. 17)", _nonnegative,
+                             default=1.0),
     "modes.count": Key(int, "1", "modes per definition", _at_least_one, default=10),
+    "simulation.orbits": Key(float, "1", "run length in orbits", _positive, default=10.0),
+    "simulation.step": Key(float, "s", "communication step", _positive, default=5.0),
+    "simulation.algorithm": Key(str, "", "co-simulation master algorithm", choices=ALGORITHMS,
+                                default="iterative"),
+    "simulation.solver": Key(str, "", "cosim (the three FMUs) or monolithic (the components "
+                             "coupled directly)", choices=SOLVERS, default="cosim"),
+    "simulation.extrapolation": Key(str, "", "input extrapolation of jacobi / gauss-seidel",
+                                    choices=EXTRAPOLATIONS, default="linear"),
+    "simulation.tolerance": Key(float, "1", "interface residual of the iterative scheme",
+                                _positive, default=1e-9),
+    "simulation.max_iterations": Key(int, "1", "passes per step of the iterative scheme",
+                                     _at_least_one, default=30),
+    "simulation.fields_every": Key(int, "1", "steps between recorded w / tension fields",
+                                   _at_least_one, default=12),
+    "simulation.fmu_dir": Key(str, "", "folder of the FMUs (built there when missing or old)",
+                              default="fmus/dist"),
+    "simulation.structure_fmu": Key(str, "", "a Structure FMU to use instead of ours", default=""),
+    "simulation.attitude_fmu": Key(str, "", "an Attitude FMU to use instead of ours", default=""),
+    "simulation.environment_fmu": Key(str, "", "an Environment FMU to use instead of ours",
+                                      default=""),
+    "initial.rate_fraction": Key(float, "1", "initial Euler-angle rates as a fraction of the "
+                                 "orbital rate (Table 2: 0.1; Fig. 19's scale: 0.001)",
+                                 default=1e-3),
     "sweep.parameter": Key(str, "", "the dotted key to vary"),
     "sweep.values": Key(list, "", "the values it takes"),
     "sweep.analysis": Key(str, "", "per point", choices=SWEEP_ANALYSES, default="modes"),
@@ -161,6 +195,26 @@ class Scenario:
             raise ScenarioError(f"{self.path}: {key} = {v[key]!r}: {exc}") from None
         return PhysicsInputs(params, orbit, v["thermal.delta_T"])
 
+    def simulation_steps(self) -> int:
+        """Communication steps of a simulate run: orbits × period / step, rounded.
+
+        Checks what single keys cannot: the step against the run and the files it names.
+        """
+        v = self.values
+        duration = v["simulation.orbits"] * self.physics().orbit.period
+        step = v["simulation.step"]
+        if step > duration:
+            raise ScenarioError(f"{self.path}: simulation.step = {step!r} s: longer than the "
+                                f"run ({v['simulation.orbits']} orbits = {duration:.6g} s)")
+        profile = v["thermal.profile"]
+        if profile not in ("constant", "paper") and not Path(profile).is_file():
+            raise ScenarioError(f"{self.path}: thermal.profile = {profile!r}: no such file "
+                                f"(or use 'constant' or 'paper')")
+        for key in FMU_KEYS.values():
+            if v[key] and not Path(v[key]).is_file():
+                raise ScenarioError(f"{self.path}: {key} = {v[key]!r}: no such FMU file")
+        return max(1, round(duration / step))
+
     def with_value(self, key: str, value: Any) -> "Scenario":
         """This scenario with ``key`` set (an orbit radius replaces an altitude and back)."""
         values = {k: x for k, x in self.values.items() if k != EXCLUSIVE.get(key)}
@@ -190,6 +244,8 @@ def load(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
     scenario = Scenario(path, _completed(values, path))
     for _, point in (scenario.sweep_points() if scenario.kind == "sweep" else [(None, scenario)]):
         point.physics()
+        if "simulation.step" in point.values:
+            point.simulation_steps()
     return scenario
 
 
@@ -271,8 +327,15 @@ def _completed(values: dict[str, Any], path: Path) -> dict[str, Any]:
     done = {"scenario.name": path.stem}
     if "orbit.radius" not in values:
         done["orbit.altitude"] = DEFAULT_ALTITUDE_m
+    dynamic = values["scenario.kind"] == "simulate" or values.get("sweep.analysis") == "simulate"
+    misplaced = sorted(k for k in values if k.split(".")[0] in DYNAMIC_SECTIONS)
+    if misplaced and not dynamic:
+        raise ScenarioError(f"{path}: {misplaced[0]} = {values[misplaced[0]]!r}: only for "
+                            f"scenario.kind = 'simulate' (or a sweep of simulations)")
     for key, spec in SCHEMA.items():
-        if spec.default is not None and not key.startswith("sweep."):
+        section = key.split(".")[0]
+        if spec.default is not None and section != "sweep" and \
+                (dynamic or section not in DYNAMIC_SECTIONS):
             done[key] = spec.default
     if values["scenario.kind"] == "sweep":
         done["sweep.analysis"] = SCHEMA["sweep.analysis"].default

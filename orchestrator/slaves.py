@@ -255,7 +255,7 @@ class FMUSlave(Slave):
             refs.append(variable.valueReference)
             vals.append(self._ports[name].coerce(value))
         setters = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
-                   "String": lambda r, v: self.fmu.setString(r, [s.encode() for s in v])}
+                   "String": lambda r, v: self.fmu.setString(r, list(v))}
         for kind, (refs, vals) in groups.items():
             if refs:
                 self._call(setters[kind], refs, vals)

@@ -118,12 +118,6 @@ def test_three_fmus_load_in_libcosim(tmp_path, fmu_paths):
         assert output in run.vr[source] and inp in run.vr[target]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "fmus/facade.py computes outputs only in exitInitializationMode; libcosim reads them in "
-    "initialization mode to propagate initial values, so Structure receives orbit_rate = 0 "
-    "from Environment and its exitInitializationMode fails ('orbit_rate = 0.0: must be a "
-    "finite rate > 0'). Remove this marker when the facade computes outputs on a get in "
-    "initialization mode."))
 def test_three_fmus_run_connected_in_libcosim(tmp_path, fmu_paths):
     """The coupled system runs 20 steps of 5 s; the connections carry the values, one step late."""
     run = Execution(write_osp(tmp_path, fmu_paths, NAMES, links=connections()))

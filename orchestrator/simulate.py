@@ -1,0 +1,249 @@
+"""``kind = "simulate"``: the 10-orbit dynamics, through the three FMUs or monolithically.
+
+The co-simulation runs the default SSPS system (``orchestrator.ssps``) with the chosen master
+algorithm; the monolithic solver couples the same components directly (no FMI) and is the
+reference the co-simulation is checked against. Both record the same variables through the
+same observers. Ctrl-C or a slave failure stops the run; what was computed is kept and
+``complete`` says whether it finished.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from components.analysis.monolithic import MonolithicSSPS
+from components.attitude.model import Attitude
+from components.environment.model import Environment
+from components.structure.model import Structure
+from orchestrator import ssps
+from orchestrator.algorithms import GaussSeidel, IterativeGaussSeidel, Jacobi, Master
+from orchestrator.observers import Observer, Recorder, SumMonitor
+from orchestrator.progress import Progress
+from orchestrator.scenario import FMU_KEYS, Scenario
+from orchestrator.slaves import FMUSlave, InProcessSlave
+from orchestrator.system import System
+
+COMPONENTS = {"Environment": Environment, "Attitude": Attitude, "Structure": Structure}
+
+
+@dataclass(frozen=True)
+class Settings:
+    """A simulate scenario's run settings, validated against each other."""
+
+    steps: int
+    step: float          # [s]
+    period: float        # orbital period [s]
+    values: dict         # the scenario's dotted keys
+
+    @property
+    def t_end(self) -> float:
+        return self.steps * self.step
+
+
+def settings(scenario: Scenario) -> Settings:
+    """The run settings of a validated simulate scenario."""
+    v = scenario.values
+    return Settings(scenario.simulation_steps(), v["simulation.step"],
+                    scenario.physics().orbit.period, v)
+
+
+def _parameters(scenario: Scenario) -> dict[str, dict[str, Any]]:
+    v = scenario.values
+    return ssps.parameters(scenario.physics(), {
+        "step": v["simulation.step"], "rate_fraction": v["initial.rate_fraction"],
+        "thermal_profile": v["thermal.profile"], "thermal_amplitude": v["thermal.amplitude"],
+        "delta_T": v["thermal.delta_T"]})
+
+
+def _algorithm(v: dict):
+    name, order = v["simulation.algorithm"], list(ssps.SLAVES)
+    if name == "jacobi":
+        return Jacobi(v["simulation.extrapolation"])
+    if name == "gauss-seidel":
+        return GaussSeidel(order, v["simulation.extrapolation"])
+    return IterativeGaussSeidel(order, v["simulation.tolerance"], v["simulation.max_iterations"])
+
+
+class Fields(Observer):
+    """w [m] and tension [N] at every tether node, kept every ``every`` steps."""
+
+    def __init__(self, nx: int, ny: int, every: int):
+        self.every, self.shape = every, (nx + 1, ny + 1)
+        self.names = [f"{q}[{i},{j}]" for q in ("w", "tension")
+                      for i in range(nx + 1) for j in range(ny + 1)]
+        self.count, self.times, self.values = 0, [], []
+
+    def start(self, system: System) -> list[tuple[str, str]]:
+        for name in self.names:
+            system.port(f"Structure.{name}")
+        return [("Structure", name) for name in self.names]
+
+    def observe(self, t: float, outputs: dict[str, dict[str, Any]]) -> None:
+        if self.count % self.every == 0:
+            self.times.append(t)
+            self.values.append([outputs["Structure"][n] for n in self.names])
+        self.count += 1
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {}       # kept apart: they are not one value per recorded time
+
+    def fields(self) -> dict[str, np.ndarray]:
+        data = np.array(self.values, float).reshape(len(self.values), 2, *self.shape)
+        return {"times": np.array(self.times), "w": data[:, 0], "tension": data[:, 1]}
+
+
+def observers(scenario: Scenario):
+    """The recorder of every connected and monitored scalar, the fields, the energy sum."""
+    scalars = sorted({c.source for c in ssps.CONNECTIONS} | set(ssps.MONITORED))
+    p = scenario.physics().params
+    return (Recorder(scalars), Fields(p.nx, p.ny, scenario.values["simulation.fields_every"]),
+            SumMonitor("energy", list(ssps.ENERGY_TERMS)))
+
+
+def system(scenario: Scenario, solver: str) -> System:
+    """The SSPS system of FMU slaves (cosim) or in-process slaves (monolithic: ports only)."""
+    params = _parameters(scenario)
+    if solver == "monolithic":
+        slaves = {n: InProcessSlave(COMPONENTS[n], n) for n in ssps.SLAVES}
+    else:
+        v = scenario.values
+        own = ssps.fmu_paths(Path(v["simulation.fmu_dir"]))
+        slaves = {n: FMUSlave(Path(v[FMU_KEYS[n]] or own[n]), n) for n in ssps.SLAVES}
+    return System(slaves, list(ssps.CONNECTIONS), params)
+
+
+@dataclass
+class Run:
+    """What a simulation produced (the same for both solvers)."""
+
+    times: np.ndarray
+    records: dict[str, np.ndarray]
+    fields: dict[str, np.ndarray]
+    complete: bool
+    steps: int
+    wall_time_s: float
+    max_interface_residual: float
+    iterations: np.ndarray
+    error: dict | None
+
+
+def simulate(scenario: Scenario, progress: bool = True) -> Run:
+    """Run the scenario's dynamics with its solver and algorithm."""
+    s = settings(scenario)
+    solver = scenario.values["simulation.solver"]
+    sys_ = system(scenario, solver)
+    recorder, fields, energy = obs = observers(scenario)
+    bar = Progress(scenario.name, s.period) if progress else None
+    on_step = bar.update if bar else None
+    try:
+        if solver == "monolithic":
+            run = _monolithic(scenario, sys_, obs, s, on_step)
+        else:
+            result = Master(sys_, _algorithm(scenario.values), s.step, 0.0, obs).run(
+                s.t_end, on_step)
+            error = None if result.error is None else {
+                "slave": result.error.slave, "time_s": result.error.time,
+                "message": result.error.message}
+            run = Run(result.times, result.records, fields.fields(), result.complete,
+                      result.steps, result.wall_time_s, result.max_interface_residual,
+                      result.iterations, error)
+    finally:
+        if bar:
+            bar.close()
+    return run
+
+
+def _monolithic(scenario, sys_: System, obs, s: Settings, on_step) -> Run:
+    sys_.check()
+    params = sys_.parameters
+    mono = MonolithicSSPS(*(COMPONENTS[n](**params[n]) for n in ssps.SLAVES))
+    for o in obs:
+        o.start(sys_)
+    started, steps, error, complete = time.perf_counter(), 0, None, False
+    times = []
+
+    def observe(t):
+        grouped: dict[str, dict] = {n: {} for n in ssps.SLAVES}
+        for key, value in mono.outputs().items():
+            slave, _, variable = key.partition(".")
+            grouped[slave][variable] = value
+        times.append(t)
+        for o in obs:
+            o.observe(t, grouped)
+
+    try:
+        mono.initialize(0.0)
+        observe(0.0)
+        for k in range(s.steps):
+            mono.step(k * s.step, s.step)
+            steps = k + 1
+            observe(steps * s.step)
+            if on_step:
+                on_step(steps, s.steps, steps * s.step)
+        complete = True
+    except KeyboardInterrupt:
+        pass
+    except (ValueError, RuntimeError) as exc:
+        error = {"slave": "monolithic", "time_s": steps * s.step, "message": str(exc)}
+    records: dict[str, np.ndarray] = {}
+    for o in obs:
+        records.update({k: v[:len(times)] for k, v in o.arrays().items()})
+    return Run(np.array(times), records, obs[1].fields(), complete, steps,
+               time.perf_counter() - started, 0.0, np.ones(steps, int), error)
+
+
+def summary(scenario: Scenario, run: Run) -> dict[str, Any]:
+    """The ``simulate`` entry of summary.json (a public interface, see README)."""
+    v, r = scenario.values, run.records
+    period = scenario.physics().orbit.period
+    energy = r["energy"]
+    scale = np.max(np.abs(energy)) if energy.size else 0.0
+    out = {
+        "max_abs_rad": {a: float(np.max(np.abs(r[f"Attitude.{a}"]))) for a in
+                        ("roll", "pitch", "yaw")},
+        "orbits": run.steps * v["simulation.step"] / period,
+        "steps": run.steps,
+        "step_s": v["simulation.step"],
+        "algorithm": v["simulation.algorithm"] if v["simulation.solver"] == "cosim" else None,
+        "solver": v["simulation.solver"],
+        "wall_time_s": run.wall_time_s,
+        "max_interface_residual": run.max_interface_residual,
+        "mean_iterations": float(np.mean(run.iterations)) if run.iterations.size else 0.0,
+        "energy_drift_rel": float(np.max(np.abs(energy - energy[0])) / scale) if scale else 0.0,
+        "max_slack_count": int(np.max(r["Structure.slack_count"])),
+        "max_tension_N": float(np.max(r["Structure.max_tension"])),
+        "max_w_m": float(np.max(np.abs(run.fields["w"]))) if run.fields["w"].size else 0.0,
+        "complete": run.complete,
+    }
+    if run.error:
+        out["error"] = run.error
+    return out
+
+
+def write(scenario: Scenario, run: Run, out_dir: Path) -> None:
+    """timeseries.csv, fields.npz and the figures of a run."""
+    names = ["Environment.true_anomaly"] + sorted(k for k in run.records
+                                                  if k != "Environment.true_anomaly")
+    table = np.column_stack([run.times] + [run.records[k] for k in names])
+    header = ",".join(["time_s"] + names)
+    np.savetxt(out_dir / "timeseries.csv", table, delimiter=",", header=header, comments="")
+    p = scenario.physics().params
+    x = -p.size_x / 2 + p.subpanel_size * np.arange(p.nx + 1)
+    y = -p.size_y / 2 + p.subpanel_size * np.arange(p.ny + 1)
+    anomaly = np.interp(run.fields["times"], run.times, run.records["Environment.true_anomaly"])
+    np.savez_compressed(out_dir / "fields.npz", x_nodes=x, y_nodes=y, true_anomaly=anomaly,
+                        **run.fields)
+    from orchestrator import figures_dynamics as fig
+
+    nu, title = run.records["Environment.true_anomaly"], scenario.description
+    fig.euler_angles(nu, *(run.records[f"Attitude.{a}"] for a in ("roll", "pitch", "yaw")),
+                     out_dir / "euler_angles.png", title)
+    fig.slack_history(nu, run.records["Structure.slack_count"],
+                      run.records["Structure.max_tension"], out_dir / "slack.png", title)
+    if len(anomaly):
+        fig.panel_snapshots(anomaly, x, y, run.fields["w"], out_dir / "deformation_history.png",
+                            title)

@@ -219,9 +219,13 @@ class IterativeGaussSeidel(GaussSeidel):
     """Gauss-Seidel passes repeated from saved states until the interface residual converges.
 
     Each step saves every slave's state, runs a pass (the first with linearly extrapolated
-    inputs, later ones with the previous pass's end-of-step outputs), and restores and repeats
-    while the residual exceeds ``tolerance``, at most ``max_iterations`` passes; the last pass
-    is kept and its residual reported. Every slave must be able to roll back.
+    inputs), and restores and repeats while the residual exceeds ``tolerance``, at most
+    ``max_iterations`` passes; the last pass is kept and its residual reported. The inputs a
+    pass must guess (those fed by slaves later in the order) are updated with Aitken's dynamic
+    relaxation, g ← g + ω r, r = (pass output − g), ω_k = −ω_{k−1} r_{k−1}·(r_k − r_{k−1}) /
+    |r_k − r_{k−1}|² (ω_1 = 1: the plain Gauss-Seidel update), which turns the linear
+    convergence of a strong (e.g. added-mass) coupling into a few passes. Every slave must be
+    able to roll back.
 
     Parameters
     ----------
@@ -231,15 +235,21 @@ class IterativeGaussSeidel(GaussSeidel):
         Accepted relative interface residual [1].
     max_iterations : int
         Most passes per step.
+    relaxation : str
+        "aitken" (default) or "none" (plain fixed-point passes).
     """
 
-    def __init__(self, order: list[str], tolerance: float = 1e-10, max_iterations: int = 10):
+    def __init__(self, order: list[str], tolerance: float = 1e-10, max_iterations: int = 10,
+                 relaxation: str = "aitken"):
         super().__init__(order, "linear")
         if not tolerance > 0.0:
             raise ValueError(f"tolerance = {tolerance!r}: must be > 0")
         if max_iterations < 1:
             raise ValueError(f"max_iterations = {max_iterations!r}: must be >= 1")
+        if relaxation not in ("aitken", "none"):
+            raise ValueError(f"relaxation = {relaxation!r}: expected 'aitken' or 'none'")
         self.tolerance, self.max_iterations = tolerance, int(max_iterations)
+        self.relaxation = relaxation
 
     def check(self, system: System) -> None:
         super().check(system)
@@ -251,24 +261,34 @@ class IterativeGaussSeidel(GaussSeidel):
     def advance(self, exchange: Exchange, t: float, h: float) -> tuple[Outputs, StepReport]:
         slaves = [exchange.slaves[name] for name in self._order]
         tokens = [slave.save_state() for slave in slaves]
-        last: Outputs | None = None   # end-of-step outputs of the previous pass
+        guesses: dict[int, Any] = {}          # the guessed inputs of the next pass
+        guessed: list[int] = []               # connections guessed in this pass
 
         def guess(i: int) -> Any:
-            if last is None:
-                return exchange.predict(i, "linear")
-            return exchange.source_value(last, i)
+            guessed.append(i)
+            return guesses[i] if i in guesses else exchange.predict(i, "linear")
 
-        iteration = 0
+        iteration, omega, previous = 0, 1.0, None
         try:
             while True:
                 iteration += 1
+                guessed.clear()
                 outputs, used = _sequential_pass(exchange, self._order, t, h, guess)
                 report = exchange.compare(outputs, used, iteration)
                 if report.residual <= self.tolerance or iteration == self.max_iterations:
                     return outputs, report
                 for slave, token in zip(slaves, tokens):
                     slave.restore_state(token)
-                last = outputs
+                real = [i for i in guessed if exchange.links[i].real]
+                r = np.array([exchange.source_value(outputs, i) - used[i] for i in real])
+                if self.relaxation == "aitken" and previous is not None:
+                    dr = r - previous
+                    denominator = float(dr @ dr)
+                    if denominator > 0.0:
+                        omega = -omega * float(previous @ dr) / denominator
+                previous = r
+                guesses = {i: exchange.source_value(outputs, i) for i in guessed}
+                guesses.update({i: used[i] + omega * ri for i, ri in zip(real, r)})
         finally:
             for slave, token in zip(slaves, tokens):
                 slave.free_state(token)

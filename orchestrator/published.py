@@ -43,6 +43,8 @@ KNIFE_EDGE = ("the slack set is on a knife edge (a few tethers slack by centimet
               "with tiny changes of the model; the maximum tension and the slack count are robust")
 GEO_TENSION = ("impossible: at GEO all tethers together carry 3n² μ_r l_v = 29.6 N, so no "
                "single tether can carry 40 N; a consistent model gives about 4 N (a typo)")
+INITIAL_RATES = ("Table 2's initial rates (10 % of n) contradict Fig. 19's scale; the run "
+                 "starts at 0.1 % of n (PHYSICS.md, scenarios/table2_literal_dynamics_leo.toml)")
 PINNED = ("the paper prints no numbers for the pinned model, only that its modes are "
           "'very similar to those of Fig. 5': compared with Fig. 5's values")
 
@@ -88,5 +90,22 @@ PUBLISHED: dict[str, tuple[Published, ...]] = {
     "fig21_modes_leo_pinned_thermal": (
         Published("slack_count", 0, "Sec. 5.1, Fig. 21b"),
         *_frequencies("Sec. 5.1", FIG05, PINNED),
+    ),
+    "fig19a_dynamics_leo": tuple(
+        Published(f"max_abs_{a}_rad", 0.01, "Fig. 19(a) ('within ±0.01 rad')", bound=True,
+                  note=INITIAL_RATES) for a in ("roll", "pitch", "yaw")),
+    "fig19b_dynamics_leo_thermal": (
+        *(Published(f"max_abs_{a}_rad", "excited; roll and yaw show divergent tendencies",
+                    "Fig. 19(b), Sec. 4.2", note=INITIAL_RATES) for a in ("roll", "pitch", "yaw")),
+        Published("max_slack_count", "most tethers slack", "Sec. 4.2"),
+    ),
+    "fig22_dynamics_leo_pinned_thermal": (
+        *(Published(f"max_abs_{a}_rad", 0.002, "Fig. 22 ('within ±0.002 rad')", bound=True,
+                    note=INITIAL_RATES) for a in ("roll", "pitch", "yaw")),
+        Published("max_slack_count", 0, "Sec. 5.2 (no slack in the modified model)"),
+    ),
+    "fig17_amplitude_sweep_leo": (
+        Published("amplitude_trend", "the induced angle grows with the amplitude, up to "
+                  "~0.01 rad at 1", "Fig. 17"),
     ),
 }

@@ -16,7 +16,8 @@ from orchestrator.scenario import Scenario, load
 PAPER_SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios" / "paper"
 TABLE1_SCENARIO = "fig05_modes_leo"     # the paper's nominal configuration
 SAME_ORDER = 3.0        # "of the same order": bending1 within this factor of the attitude
-FIGURES = ("deformation", "tension", "modes_undamped", "modes_gyroscopic", "sweep")
+FIGURES = ("deformation", "tension", "modes_undamped", "modes_gyroscopic", "sweep",
+           "euler_angles", "slack", "deformation_history", "amplitude_sweep")
 
 _TABLE1_OURS = {
     "bus_mass": lambda v: v["bus.mass"], "panel_mass": lambda v: v["panel.mass"],
@@ -119,6 +120,13 @@ def _ours(quantity: str, summary: dict, folder: Path) -> tuple[Any, Any]:
                      for d in ("undamped", "gyroscopic"))
     if quantity == "slack_pattern":
         return _slack_pattern(folder / "equilibrium_nodes.csv"), None
+    if quantity.startswith("max_abs_"):
+        angles = summary.get("simulate", {}).get("max_abs_rad", {})
+        return angles.get(quantity[len("max_abs_"):-len("_rad")]), None
+    if quantity == "max_slack_count":
+        return summary.get("simulate", {}).get("max_slack_count"), None
+    if quantity == "amplitude_trend":
+        return (_amplitude_trend(summary["sweep"]) if "sweep" in summary else None), None
     if quantity == "bending_vs_attitude":
         return (_bending_vs_attitude(summary["sweep"]) if "sweep" in summary else None), None
     return summary.get("equilibrium", {}).get(quantity), None
@@ -176,6 +184,16 @@ def _bending_vs_attitude(sweep: dict) -> str:
         parts.append("no stable equilibrium at d = " + ", ".join(f"{v:.3g}" for v in unstable)
                      + " m")
     return "; ".join(parts)
+
+
+def _amplitude_trend(sweep: dict) -> str:
+    """Whether the largest induced angle grows with the swept amplitude (Fig. 17)."""
+    done = [p for p in sweep["points"] if "simulate" in p]
+    peaks = [max(p["simulate"]["max_abs_rad"].values()) for p in done]
+    growing = all(b >= a for a, b in zip(peaks, peaks[1:]))
+    return (f"{'grows' if growing else 'does not grow monotonically'}: "
+            f"{_fmt(peaks[0])} rad at {_fmt(done[0]['value'])} to {_fmt(peaks[-1])} rad at "
+            f"{_fmt(done[-1]['value'])}") if done else "no point ran"
 
 
 def _sweep_table(sweep: dict) -> list[str]:

@@ -21,7 +21,7 @@ DEFINITIONS = ("undamped", "gyroscopic")   # K φ = ω² M φ (the paper's); wit
 OUTPUTS = ("summary.json", "equilibrium_nodes.csv", "modes.csv", "sweep.csv", "deformation.png",
            "tension.png", "modes_undamped.png", "modes_gyroscopic.png", "sweep.png",
            "timeseries.csv", "fields.npz", "euler_angles.png", "slack.png",
-           "deformation_history.png")
+           "deformation_history.png", "amplitude_sweep.png")
 SHARES = ("roll", "pitch", "yaw", "panel")
 
 
@@ -114,6 +114,8 @@ def _run_configuration(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
 
 
 def _run_sweep(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
+    if scenario.values["sweep.analysis"] == "simulate":
+        return _run_simulation_sweep(scenario, out_dir)
     parameter = scenario.values["sweep.parameter"]
     with_modes = scenario.values["sweep.analysis"] == "modes"
     points = []
@@ -134,6 +136,32 @@ def _run_sweep(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
     out: dict[str, Any] = {"sweep": sweep}
     if all("error" in p for p in points):
         out["error"] = f"no value of {parameter} has a stable equilibrium"
+    return out
+
+
+def _run_simulation_sweep(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
+    """One simulation per value; max |angle| over each run against the value (Fig. 17)."""
+    from orchestrator import figures_dynamics, simulate
+
+    parameter, points = scenario.values["sweep.parameter"], []
+    for value, point in scenario.sweep_points():
+        run = simulate.simulate(point)
+        entry = {"value": value, "simulate": simulate.summary(point, run)}
+        if run.error:
+            entry["error"] = run.error["message"]
+        points.append(entry)
+    sweep = {"parameter": parameter, "values": list(scenario.values["sweep.values"]),
+             "analysis": "simulate", "points": points}
+    tables.write_simulation_sweep(sweep, out_dir / "sweep.csv")
+    done = [p for p in points if "error" not in p]
+    figures_dynamics.amplitude_sweep(
+        np.array([p["value"] for p in done]),
+        *(np.array([p["simulate"]["max_abs_rad"][a] for p in done])
+          for a in ("roll", "pitch", "yaw")),
+        out_dir / "amplitude_sweep.png", scenario.description)
+    out: dict[str, Any] = {"sweep": sweep}
+    if not done:
+        out["error"] = f"no value of {parameter} ran to the end"
     return out
 
 

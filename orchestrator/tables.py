@@ -56,6 +56,19 @@ def write_sweep(sweep: dict[str, Any], path: Path) -> None:
     _write(path, header, rows)
 
 
+def write_simulation_sweep(sweep: dict[str, Any], path: Path) -> None:
+    """One row per value: max |roll|, |pitch|, |yaw| [rad] over the run, max slack count."""
+    header = [sweep["parameter"], "status", "max_abs_roll_rad", "max_abs_pitch_rad",
+              "max_abs_yaw_rad", "max_slack_count", "complete"]
+    rows = []
+    for point in sweep["points"]:
+        s = point["simulate"]
+        rows.append([point["value"], point.get("error", "ok"),
+                     *(s["max_abs_rad"][a] for a in ("roll", "pitch", "yaw")),
+                     s["max_slack_count"], s["complete"]])
+    _write(path, header, rows)
+
+
 def _write(path: Path, header: Iterable[str], rows: Iterable[Iterable[Any]]) -> None:
     with path.open("w", newline="", encoding="utf-8") as f:
         writer = csv.writer(f)

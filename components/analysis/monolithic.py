@@ -15,7 +15,7 @@ from collections import OrderedDict
 
 import numpy as np
 
-from components.attitude.dynamics import euler_angle_accelerations
+from components.attitude.dynamics import converged, euler_angle_accelerations
 from components.attitude.model import Attitude
 from components.environment.model import Environment
 from components.newmark import BETA, GAMMA, correct, predict
@@ -23,7 +23,6 @@ from components.structure.dynamics import PanelState
 from components.structure.model import Structure
 
 _AXES = ("roll", "pitch", "yaw")
-_NEWTON_TOL = 1e-15
 _NEWTON_MAX = 50
 _CACHE_SIZE = 256
 
@@ -87,7 +86,7 @@ class MonolithicSSPS:
                 return dyn.coupling_torque(PanelState(*correct(d_p, v_p, a, h), a))
 
             solved["a_theta"] = a_theta = self._attitude_acceleration(
-                theta_p, rate_p, h, torque, att.inertia, n)
+                theta_p, rate_p, h, torque, att.inertia, n, att.theta[2])
             solved["torque"] = torque(a_theta)
             return a0 + b @ a_theta
 
@@ -110,26 +109,30 @@ class MonolithicSSPS:
         return self._responses[key]
 
     @staticmethod
-    def _attitude_acceleration(theta_p, rate_p, h, torque, inertia, n) -> np.ndarray:
-        """Newton on R(a) = a − F(θ̃ + βh²a, θ̇̃ + γh a, τ(a)) with a finite-difference Jacobian."""
+    def _attitude_acceleration(theta_p, rate_p, h, torque, inertia, n, start) -> np.ndarray:
+        """Newton on R(a) = a − F(θ̃ + βh²a, θ̇̃ + γh a, τ(a)) from the last θ̈, with a
+        finite-difference Jacobian (R is affine but for F's weak nonlinearity)."""
         def residual(a):
             return a - euler_angle_accelerations(*correct(theta_p, rate_p, a, h), inertia, n,
                                                  torque(a))
 
-        a = np.zeros(3)
+        a = np.array(start, dtype=float)
         r = residual(a)
-        scale = max(np.max(np.abs(r)), n * n * 1e-9)
+        scale = max(np.max(np.abs(a)), np.max(np.abs(r)), n * n * 1e-9)
         jac = np.empty((3, 3))
         for i in range(3):
             step = np.zeros(3)
             step[i] = 1e-6 * scale
             jac[:, i] = (residual(a + step) - r) / step[i]
+        last = np.inf
         for _ in range(_NEWTON_MAX):
             delta = np.linalg.solve(jac, r)
             a = a - delta
             r = residual(a)
-            if np.max(np.abs(delta)) <= _NEWTON_TOL * max(np.max(np.abs(a)), scale):
+            change = np.max(np.abs(delta))
+            if converged(change, last, max(scale, np.max(np.abs(a)))):
                 return a
+            last = change
         raise ValueError(f"monolithic step h = {h!r} s: the attitude rows do not converge")
 
 

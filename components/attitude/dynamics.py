@@ -71,8 +71,15 @@ def euler_angle_accelerations(euler, euler_rates, inertia: np.ndarray, orbit_rat
     return np.array([rx + ddyaw * sp, ry * cr - rz * sr, ddyaw])
 
 
-_FIXED_POINT_TOL = 1e-15      # relative change of θ̈ that ends the implicit iteration
 _FIXED_POINT_MAX = 100
+_TOLERANCE = 1e-13            # relative change of θ̈ that ends an implicit iteration
+_FLOOR = 1e-10                # below this, a change that stops shrinking is round-off
+
+
+def converged(change: float, last: float, scale: float) -> bool:
+    """End of an implicit iteration on θ̈: the change is below 1e-13 of ``scale`` [rad/s²],
+    or it no longer shrinks while below 1e-10 of it (the round-off floor of F)."""
+    return change <= _TOLERANCE * scale or (change >= last and change <= _FLOOR * scale)
 
 
 def newmark_step(euler, rates, accelerations, dt: float, inertia: np.ndarray, orbit_rate: float,
@@ -81,19 +88,22 @@ def newmark_step(euler, rates, accelerations, dt: float, inertia: np.ndarray, or
     θ̈ = F(θ, θ̇, τ) there, with τ [N m] held over the step.
 
     Solved by fixed-point iteration on θ̈, which contracts by about γ n dt + β (ω dt)² (≈ 3e-3
-    at 5 s); a step too long to contract raises ValueError.
+    at 5 s); it ends when the change is below 1e-13 of θ̈, or has stopped shrinking at the
+    round-off floor; a step too long to contract raises ValueError.
     """
     theta_p, rate_p = predict(euler, rates, accelerations, dt)
     a = accelerations
     scale = np.max(np.abs(a)) + orbit_rate ** 2 * 1e-12
+    last = np.inf
     for _ in range(_FIXED_POINT_MAX):
         a_new = euler_angle_accelerations(*correct(theta_p, rate_p, a, dt),
                                           inertia, orbit_rate, torque_B)
         change = np.max(np.abs(a_new - a))
         a = a_new
         scale = max(scale, np.max(np.abs(a)))
-        if change <= _FIXED_POINT_TOL * scale:
+        if converged(change, last, scale):
             return (*correct(theta_p, rate_p, a, dt), a)
+        last = change
     raise ValueError(f"attitude step dt = {dt!r} s too long: the implicit iteration does not "
                      f"converge (use a smaller max_substep)")
 

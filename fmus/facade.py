@@ -135,9 +135,14 @@ class ComponentSlave(Fmi2Slave):
         Records what it was built from (see ``_outputs_current``). On failure the model is
         dropped and the outputs are reset to their start values.
         """
+        same_setup = (self.model is not None and self._built_from is not None
+                      and self._built_from[0] == self._values_of("parameter")
+                      and self._built_from[2] == self.start_time)
         self._built_from = self._build_key()
         try:
-            model = self.component(**self._values_of("parameter"))
+            # only the inputs changed: initialise the same component again (it keeps what
+            # does not depend on them, e.g. the Structure's equilibrium when only θ̈ changed)
+            model = self.model if same_setup else self.component(**self._values_of("parameter"))
             model.set_inputs(**self._values_of("input"))
             model.initialize(self.start_time)
             self.model = model

@@ -294,6 +294,18 @@ class IterativeGaussSeidel(GaussSeidel):
                 slave.free_state(token)
 
 
+INIT_TOLERANCE = 1e-13    # relative change of an input that still counts at t0
+INIT_MAX_PASSES = 100
+
+
+def _differs(new: Any, old: Any) -> bool:
+    if old is None:
+        return True
+    if isinstance(new, float) and isinstance(old, float):
+        return abs(new - old) > INIT_TOLERANCE * max(abs(new), abs(old))
+    return new != old
+
+
 @dataclass
 class RunResult:
     """What a run produced, complete or not.
@@ -468,14 +480,37 @@ class Master:
             error=error, wall_time_s=clock.perf_counter() - started)
 
     def _initialize(self, exchange: Exchange) -> None:
+        """Consistent values at t0: every slave enters initialisation (in the algorithm's
+        order, fed by those before it), then passes over the order set every connected input
+        to its source's current output until no input changes by more than ``INIT_TOLERANCE``
+        (relative), which resolves algebraic loops such as the SSPS's added-mass coupling
+        (attitude acceleration ↔ coupling torque); then all exit initialisation."""
         self.system.apply_parameters()
         outputs: Outputs = {}
-        for name in self.algorithm.order(self.system):
+        order = self.algorithm.order(self.system)
+        for name in order:
             slave = self.system.slaves[name]
             slave.set_inputs({exchange.links[i].target_variable: exchange.source_value(outputs, i)
                               for i in exchange.into[name]
                               if exchange.links[i].source_slave in outputs})
-            slave.initialize(self.t0)
+            slave.enter_initialization(self.t0)
+            outputs[name] = exchange.read(name)
+        used = {i: None for i in range(len(exchange.links))}
+        for _ in range(INIT_MAX_PASSES):
+            changed = False
+            for name in order:
+                new = {i: exchange.source_value(outputs, i) for i in exchange.into[name]}
+                moved = {i: v for i, v in new.items() if _differs(v, used[i])}
+                if moved:
+                    changed = True
+                    used.update(moved)
+                    self.system.slaves[name].set_inputs(
+                        {exchange.links[i].target_variable: v for i, v in moved.items()})
+                    outputs[name] = exchange.read(name)
+            if not changed:
+                break
+        for name in order:
+            self.system.slaves[name].exit_initialization()
             outputs[name] = exchange.read(name)
         exchange.advance(outputs)
 

@@ -47,7 +47,8 @@ def _run(args: argparse.Namespace) -> int:
 def _reproduce(args: argparse.Namespace) -> int:
     from orchestrator.report import reproduce
 
-    return EXIT_OK if reproduce(args.out or DEFAULT_RESULTS / "reproduce") else EXIT_FAILED
+    return EXIT_OK if reproduce(args.out or DEFAULT_RESULTS / "reproduce", args.set) \
+        else EXIT_FAILED
 
 
 def _fmus_build(args: argparse.Namespace) -> int:
@@ -71,6 +72,9 @@ def _parser() -> argparse.ArgumentParser:
     reproduce = commands.add_parser("reproduce", help="run every paper scenario and write "
                                     "report.md against the published numbers")
     reproduce.add_argument("--out", type=Path, help="folder (default results/reproduce)")
+    reproduce.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                           help="override a key in every scenario that has it, e.g. "
+                           "simulation.orbits=0.1 for a quick pass")
     reproduce.set_defaults(command=_reproduce)
     fmus = commands.add_parser("fmus", help="FMI 2.0 co-simulation FMUs of the components")
     fmus_commands = fmus.add_subparsers(required=True, metavar="ACTION")

@@ -39,15 +39,17 @@ _TABLE1_OURS = {
 }
 
 
-def reproduce(out_dir: str | Path) -> bool:
+def reproduce(out_dir: str | Path, overrides: list[str] = ()) -> bool:
     """Run the paper scenarios into ``out_dir/<name>/`` and write ``out_dir/report.md``.
 
-    Returns True when every scenario ran without error.
+    ``overrides`` (``key=value``) apply to every scenario that has the key, e.g.
+    ``simulation.orbits=0.1`` for a quick pass over the dynamics. Returns True when every
+    scenario ran without error.
     """
     order = list(PUBLISHED)
     paths = sorted(PAPER_SCENARIOS.glob("*.toml"),
                    key=lambda p: (order.index(p.stem) if p.stem in order else len(order), p.stem))
-    scenarios = [load(p) for p in paths]
+    scenarios = [load(p, _applicable(p, overrides)) for p in paths]
     out = results_folder(out_dir)
     summaries = {}
     for scenario in scenarios:
@@ -61,6 +63,12 @@ def reproduce(out_dir: str | Path) -> bool:
     path.write_text(render(scenarios, summaries, out), encoding="utf-8")
     print(f"ssps reproduce: report in {path}", file=sys.stderr)
     return all("error" not in s for s in summaries.values())
+
+
+def _applicable(path: Path, overrides: list[str]) -> list[str]:
+    """The overrides whose key the scenario uses (dynamics keys only for simulations)."""
+    keys = load(path).values
+    return [o for o in overrides if o.partition("=")[0].strip() in keys]
 
 
 def render(scenarios: list[Scenario], summaries: dict[str, dict], out: Path) -> str:

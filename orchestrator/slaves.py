@@ -55,9 +55,18 @@ class Slave(abc.ABC):
     def set_parameters(self, values: dict[str, Any]) -> None:
         """Set parameters (before ``initialize``); an unknown name raises SlaveError."""
 
-    @abc.abstractmethod
     def initialize(self, t0: float) -> None:
         """Build the model at the start time ``t0`` [s]; afterwards every output is valid."""
+        self.enter_initialization(t0)
+        self.exit_initialization()
+
+    @abc.abstractmethod
+    def enter_initialization(self, t0: float) -> None:
+        """Start initialisation at ``t0`` [s]: from now on outputs follow the inputs set."""
+
+    @abc.abstractmethod
+    def exit_initialization(self) -> None:
+        """End initialisation: the outputs at t0 are final and stepping may start."""
 
     @abc.abstractmethod
     def set_inputs(self, values: dict[str, Any]) -> None:
@@ -118,6 +127,7 @@ class InProcessSlave(Slave):
         self._parameters: dict[str, Any] = {}
         self._pending_inputs: dict[str, Any] = {}
         self.model: PortedComponent | None = None
+        self._initializing = False
         self._states: dict[int, dict] = {}
         self._tokens = itertools.count()
 
@@ -135,20 +145,26 @@ class InProcessSlave(Slave):
         except (ValueError, RuntimeError) as error:
             raise SlaveError(self.name, time, str(error)) from error
 
-    def initialize(self, t0: float) -> None:
+    def enter_initialization(self, t0: float) -> None:
         def build():
             model = self.component_class(**self._parameters)
             model.set_inputs(**self._pending_inputs)
             model.initialize(t0)
             return model
         self.model = self._guarded(t0, build)
+        self._initializing = True
+
+    def exit_initialization(self) -> None:
+        self._initializing = False
 
     def set_inputs(self, values: dict[str, Any]) -> None:
         if self.model is None:
             self._unknown(values, "input")
             self._pending_inputs.update(values)
-        else:
-            self._guarded(self.model.time, lambda: self.model.set_inputs(**values))
+            return
+        self._guarded(self.model.time, lambda: self.model.set_inputs(**values))
+        if self._initializing:          # outputs at t0 follow the inputs
+            self._guarded(self.model.time, self.model.initialize, self.model.time)
 
     def get_outputs(self, names: Iterable[str] | None = None) -> dict[str, Any]:
         outputs = self.model.outputs()
@@ -260,13 +276,15 @@ class FMUSlave(Slave):
             if refs:
                 self._call(setters[kind], refs, vals)
 
-    def initialize(self, t0: float) -> None:
+    def enter_initialization(self, t0: float) -> None:
         self._time = float(t0)
         self._call(self.fmu.setupExperiment, startTime=self._time)
         self._call(self.fmu.enterInitializationMode)
         self._guard_values(lambda: self._set({**self._parameters, **self._pending_inputs}))
-        self._call(self.fmu.exitInitializationMode)
         self._initialized = True
+
+    def exit_initialization(self) -> None:
+        self._call(self.fmu.exitInitializationMode)
 
     def _guard_values(self, call) -> None:
         """A value the port table rejects (wrong type, not finite) becomes a SlaveError."""

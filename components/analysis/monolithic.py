@@ -25,6 +25,7 @@ from components.structure.model import Structure
 _AXES = ("roll", "pitch", "yaw")
 _NEWTON_MAX = 50
 _CACHE_SIZE = 256
+_INIT_PASSES = 100
 
 
 class MonolithicSSPS:
@@ -35,16 +36,24 @@ class MonolithicSSPS:
         self._responses: OrderedDict[bytes, np.ndarray] = OrderedDict()   # key -> B
 
     def initialize(self, t0: float = 0.0) -> None:
-        """Environment, then Attitude, then Structure — the order the master initialises in."""
+        """Consistent values at t0: Environment, then Attitude and Structure re-initialised in
+        turn until the torque and the attitude accelerations stop changing (the added-mass
+        loop; each pass contracts it by the panel's share of the rotary inertia, ~0.15)."""
         env, att, st = self.environment, self.attitude, self.structure
         env.initialize(t0)
         e = env.outputs()
         att.set_inputs(orbit_rate=e["orbit_rate"])
-        att.initialize(t0)
-        st.set_inputs(orbit_rate=e["orbit_rate"], temperature_difference=e["temperature_difference"],
-                      **_attitude_signals(att.outputs()))
-        st.initialize(t0)
-        att.set_inputs(**_torques(st.outputs()))
+        st.set_inputs(orbit_rate=e["orbit_rate"], temperature_difference=e["temperature_difference"])
+        torque = None
+        for _ in range(_INIT_PASSES):
+            att.initialize(t0)
+            st.set_inputs(**_attitude_signals(att.outputs()))
+            st.initialize(t0)
+            new = _torques(st.outputs())
+            if new == torque:
+                break
+            torque = new
+            att.set_inputs(**torque)
 
     def outputs(self) -> dict:
         out = {}

@@ -101,12 +101,15 @@ class Structure(PortedComponent):
             raise ValueError(f"max_substep = {self.max_substep!r} s: must be > 0")
         self.params = StructureParams(**p)
         self.dynamics: PanelDynamics | None = None
+        self.static_key: tuple | None = None        # (n, θ, δT) of the equilibrium below
+        self.equilibrium_d: np.ndarray | None = None
         self.state: PanelState | None = None
         self.previous_inputs: dict | None = None
         self.unsettled = 0
 
     def _static_attrs(self) -> set[str]:
-        return super()._static_attrs() | {"params", "dynamics", "max_substep"}
+        return super()._static_attrs() | {"params", "dynamics", "max_substep", "static_key",
+                                          "equilibrium_d"}
 
     def _angles(self, inputs: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return tuple(np.array([inputs[f"{a}{s}"] for a in _AXES])
@@ -117,17 +120,26 @@ class Structure(PortedComponent):
                                            *self._angles(inputs))
 
     def initialize(self, t0: float = 0.0) -> None:
-        """Build Eq. (2) at the input orbit rate; start at the static equilibrium (Table 2)."""
-        model = FloatingFrameModel(self.params, self.inputs["orbit_rate"])
+        """Build Eq. (2) at the input orbit rate; start at the static equilibrium (Table 2).
+
+        Called again with the same orbit rate, angles and δT (a master iterating the inputs
+        at t0), it keeps the model and the equilibrium and recomputes only δ̈(t0).
+        """
         theta = self._angles(self.inputs)[0]
-        eq = solve_equilibrium(model, self.inputs["temperature_difference"], attitude=theta)
-        beta = rayleigh_beta(natural_modes(model, eq, "undamped", count=12),
-                             self.params.damping_ratio)
-        self.dynamics = PanelDynamics(model, beta)
-        d = eq.x[3:].copy()
+        key = (self.inputs["orbit_rate"], tuple(theta), self.inputs["temperature_difference"])
+        if self.dynamics is None or key != self.static_key:
+            model = FloatingFrameModel(self.params, self.inputs["orbit_rate"])
+            eq = solve_equilibrium(model, self.inputs["temperature_difference"],
+                                   attitude=theta)
+            beta = rayleigh_beta(natural_modes(model, eq, "undamped", count=12),
+                                 self.params.damping_ratio)
+            self.dynamics, self.static_key = PanelDynamics(model, beta), key
+            self.equilibrium_d = eq.x[3:].copy()
+        d = self.equilibrium_d.copy()
         v = np.zeros_like(d)
         self.state = PanelState(d, v, self.dynamics.acceleration(d, v, self._load(self.inputs)))
         self.previous_inputs = dict(self.inputs)
+        self.unsettled = 0
         self.time = float(t0)
 
     def step(self, t: float, h: float) -> None:

@@ -197,9 +197,9 @@ class SpySlave(InProcessSlave):
         super().__init__(component_class, name)
         self.events = events
 
-    def initialize(self, t0):
+    def enter_initialization(self, t0):
         self.events.append((self.name, "initialize", t0))
-        super().initialize(t0)
+        super().enter_initialization(t0)
 
     def do_step(self, t, h):
         self.events.append((self.name, "do_step", t))

@@ -24,7 +24,29 @@ EXPECTED = {
     "fig12_modes_leo_thermal": ("modes", 2.8e-3, LEO_RADIUS, -5.0, "continuous"),
     "fig15_modes_geo_thermal": ("modes", 2.8e-3, GEO_RADIUS, -0.1, "continuous"),
     "fig21_modes_leo_pinned_thermal": ("modes", 2.8e-3, LEO_RADIUS, -5.0, "pinned"),
+    "fig19a_dynamics_leo": ("simulate", 2.8e-3, LEO_RADIUS, 0.0, "continuous"),
+    "fig19b_dynamics_leo_thermal": ("simulate", 2.8e-3, LEO_RADIUS, 0.0, "continuous"),
+    "fig22_dynamics_leo_pinned_thermal": ("simulate", 2.8e-3, LEO_RADIUS, 0.0, "pinned"),
+    "fig17_amplitude_sweep_leo": ("sweep", 2.8e-3, LEO_RADIUS, 0.0, "continuous"),
 }
+DYNAMICS = {  # name: (thermal profile, solver)
+    "fig19a_dynamics_leo": ("constant", "cosim"),
+    "fig19b_dynamics_leo_thermal": ("paper", "cosim"),
+    "fig22_dynamics_leo_pinned_thermal": ("paper", "cosim"),
+    "fig17_amplitude_sweep_leo": ("paper", "monolithic"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(DYNAMICS))
+def test_dynamics_scenarios_run_ten_orbits_from_small_rates(name):
+    """Table 2's 10 % rates contradict Fig. 19's scale; the files use 0.1 % and say why."""
+    scenario = load(PAPER_SCENARIOS / f"{name}.toml")
+    profile, solver = DYNAMICS[name]
+    v = scenario.values
+    assert v["thermal.profile"] == profile and v["simulation.solver"] == solver
+    assert v["simulation.orbits"] == 10 and v["simulation.step"] == 5.0
+    assert v["initial.rate_fraction"] == 1e-3
+    assert "Table 2" in (PAPER_SCENARIOS / f"{name}.toml").read_text()
 
 
 def test_the_paper_scenarios_are_all_there():
@@ -72,7 +94,8 @@ def test_default_scenario_equilibrium_carries_the_tidal_load(tmp_path):
 
 @pytest.mark.slow
 def test_reproduce_writes_the_report(tmp_path):
-    assert reproduce(tmp_path), "every paper scenario must run"
+    # the ten-orbit dynamics take minutes: a fortieth of an orbit exercises their pipeline
+    assert reproduce(tmp_path, ["simulation.orbits=0.025"]), "every paper scenario must run"
     report = (tmp_path / "report.md").read_text(encoding="utf-8")
     for name in EXPECTED:
         assert f"## {name}" in report, name

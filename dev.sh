@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 
 VENV=.venv
-MAIN_SCENARIO=scenarios/paper/fig05_modes_leo.toml
+MAIN_SCENARIO=scenarios/paper/fig19b_dynamics_leo_thermal.toml
 
 find_python() {
     local candidate

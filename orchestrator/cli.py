@@ -1,7 +1,8 @@
 """The ``ssps`` command: ``ssps run SCENARIO.toml``, ``ssps reproduce``, ``ssps fmus build``.
 
 Exit status: 0 success, 2 bad input (message on stderr, nothing written), 1 a failure during
-the run (message on stderr; ``summary.json`` records it).
+the run (message on stderr; ``summary.json`` records it), 130 a simulation stopped by Ctrl-C
+(what was computed is kept, ``complete: false``).
 """
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from pathlib import Path
 
 from orchestrator.scenario import ScenarioError, load
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 DEFAULT_RESULTS = Path("results")
 
 
@@ -30,6 +31,9 @@ def _run(args: argparse.Namespace) -> int:
     scenario = load(args.scenario, args.set)
     # Imported after validation: bad input is reported without loading the solvers.
     from orchestrator.run import execute, results_folder
+    from orchestrator.simulate import preflight
+
+    preflight(scenario)
 
     out = results_folder(args.out or DEFAULT_RESULTS / scenario.name)
     try:
@@ -40,6 +44,10 @@ def _run(args: argparse.Namespace) -> int:
     if "error" in summary:
         print(f"ssps: {scenario.name}: {summary['error']}", file=sys.stderr)
         return EXIT_FAILED
+    if summary.get("simulate", {}).get("complete") is False:
+        print(f"ssps: {scenario.name}: interrupted; what was computed is in {out}",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
     print(f"ssps: {scenario.name}: results in {out}")
     return EXIT_OK
 

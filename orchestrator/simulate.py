@@ -23,9 +23,9 @@ from orchestrator import ssps
 from orchestrator.algorithms import GaussSeidel, IterativeGaussSeidel, Jacobi, Master
 from orchestrator.observers import Observer, Recorder, SumMonitor
 from orchestrator.progress import Progress
-from orchestrator.scenario import FMU_KEYS, Scenario
-from orchestrator.slaves import FMUSlave, InProcessSlave
-from orchestrator.system import System
+from orchestrator.scenario import FMU_KEYS, Scenario, ScenarioError
+from orchestrator.slaves import FMUSlave, InProcessSlave, SlaveError
+from orchestrator.system import System, SystemError
 
 COMPONENTS = {"Environment": Environment, "Attitude": Attitude, "Structure": Structure}
 
@@ -114,6 +114,22 @@ def system(scenario: Scenario, solver: str) -> System:
         own = ssps.fmu_paths(Path(v["simulation.fmu_dir"]))
         slaves = {n: FMUSlave(Path(v[FMU_KEYS[n]] or own[n]), n) for n in ssps.SLAVES}
     return System(slaves, list(ssps.CONNECTIONS), params)
+
+
+def preflight(scenario: Scenario) -> None:
+    """Before anything is written: the FMUs load and every connection's ends exist with
+    matching units and types (ScenarioError naming the problem)."""
+    if scenario.kind != "simulate" and scenario.values.get("sweep.analysis") != "simulate":
+        return
+    built = None
+    try:
+        built = system(scenario, scenario.values["simulation.solver"])
+        built.check()
+    except (SystemError, SlaveError) as exc:
+        raise ScenarioError(f"{scenario.path}: {exc}") from None
+    finally:
+        for slave in (built.slaves.values() if built else ()):
+            slave.terminate()
 
 
 @dataclass

@@ -97,11 +97,13 @@ class Fields(Observer):
 
 
 def observers(scenario: Scenario):
-    """The recorder of every connected and monitored scalar, the fields, the energy sum."""
+    """The recorder of every connected and monitored scalar, the fields, and the sums: total
+    energy [J] and angular momentum [N m s] (rigid body + the panel's relative part)."""
     scalars = sorted({c.source for c in ssps.CONNECTIONS} | set(ssps.MONITORED))
     p = scenario.physics().params
     return (Recorder(scalars), Fields(p.nx, p.ny, scenario.values["simulation.fields_every"]),
-            SumMonitor("energy", list(ssps.ENERGY_TERMS)))
+            SumMonitor("energy", list(ssps.ENERGY_TERMS)),
+            *(SumMonitor(name, list(terms)) for name, terms in ssps.MOMENTUM_TERMS.items()))
 
 
 def system(scenario: Scenario, solver: str) -> System:
@@ -152,7 +154,8 @@ def simulate(scenario: Scenario, progress: bool = True) -> Run:
     s = settings(scenario)
     solver = scenario.values["simulation.solver"]
     sys_ = system(scenario, solver)
-    recorder, fields, energy = obs = observers(scenario)
+    obs = observers(scenario)
+    fields = obs[1]
     bar = Progress(scenario.name, s.period) if progress else None
     on_step = bar.update if bar else None
     try:

@@ -30,6 +30,8 @@ MONITORED = ("Environment.true_anomaly", "Structure.slack_count", "Structure.max
              "Structure.total_tether_force", "Structure.unsettled_substeps",
              "Attitude.energy", "Structure.energy")
 ENERGY_TERMS = ("Attitude.energy", "Structure.energy")
+MOMENTUM_TERMS = {f"angular_momentum_{ax}": (f"Attitude.angular_momentum_{ax}",
+                                             f"Structure.angular_momentum_{ax}") for ax in "xyz"}
 
 
 def parameters(physics, simulation: dict[str, Any]) -> dict[str, dict[str, Any]]:

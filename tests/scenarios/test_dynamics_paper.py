@@ -1,0 +1,95 @@
+"""The 10-orbit dynamics against the paper (qualitative, PHYSICS.md) and the co-simulation
+against the monolithic solve over one orbit and, statistically, over ten. Slow: minutes."""
+import numpy as np
+import pytest
+
+from orchestrator.report import PAPER_SCENARIOS
+from orchestrator.scenario import load
+from orchestrator.simulate import simulate, summary
+
+pytestmark = pytest.mark.slow
+
+
+def run(name, *overrides):
+    scenario = load(PAPER_SCENARIOS / f"{name}.toml", list(overrides))
+    result = simulate(scenario, progress=False)
+    assert result.complete, result.error
+    return result, summary(scenario, result)
+
+
+@pytest.fixture(scope="module")
+def runs():
+    """The paper's runs on the monolithic solver, and the pinned panel without δT."""
+    mono = "simulation.solver=monolithic"
+    return {
+        "19a": run("fig19a_dynamics_leo", mono),
+        "19b": run("fig19b_dynamics_leo_thermal", mono),
+        "22": run("fig22_dynamics_leo_pinned_thermal", mono),
+        "22_no_dT": run("fig22_dynamics_leo_pinned_thermal", mono, 'thermal.profile="constant"'),
+    }
+
+
+def angles(result):
+    return np.column_stack([result.records[f"Attitude.{a}"] for a in ("roll", "pitch", "yaw")])
+
+
+def test_without_thermal_input_the_angles_stay_within_fig19a(runs):
+    s = runs["19a"][1]
+    assert max(s["max_abs_rad"].values()) < 0.01, s["max_abs_rad"]
+    assert s["max_slack_count"] == 0
+
+
+def test_thermal_input_slackens_most_tethers_and_excites_the_attitude(runs):
+    """Fig. 19(b): most tethers slack; pitch excited to the 1e-2 rad order; roll and yaw grow
+    beyond their motion without δT (the same initial rates)."""
+    s, free = runs["19b"][1], runs["19a"][1]
+    assert s["max_slack_count"] > 120, "most of the 240 tethers go slack"
+    assert 3e-3 < s["max_abs_rad"]["pitch"] < 3e-2
+    assert s["max_abs_rad"]["roll"] > 1.5 * free["max_abs_rad"]["roll"]
+    assert s["max_abs_rad"]["yaw"] > free["max_abs_rad"]["yaw"]
+
+
+def test_pinned_panel_keeps_every_tether_taut_and_small_induced_angles(runs):
+    """Fig. 22: the thermally induced motion — the difference from the same run without δT —
+    stays below 2e-3 rad, and no tether slackens."""
+    (thermal, s), (free, _) = runs["22"], runs["22_no_dT"]
+    assert s["max_slack_count"] == 0
+    induced = np.max(np.abs(angles(thermal) - angles(free)))
+    assert induced < 2e-3, f"thermally induced angle {induced:.3e} rad"
+
+
+def test_induced_angle_grows_with_the_thermal_amplitude():
+    """Fig. 17 at three amplitudes: the largest pitch over 10 orbits grows with the amplitude."""
+    peaks = [run("fig19b_dynamics_leo_thermal", "simulation.solver=monolithic",
+                 f"thermal.amplitude={a}")[1]["max_abs_rad"]["pitch"] for a in (0.2, 0.6, 1.0)]
+    assert peaks[0] < peaks[1] < peaks[2], peaks
+
+
+def test_cosimulation_equals_monolithic_over_one_orbit_with_thermal_input():
+    """The issue's check: one LEO orbit with δT, iterative scheme at the default 5 s step,
+    below 1e-6 rad (measured ~1e-15 rad over 0.1 orbit; slack switching amplifies round-off
+    about tenfold per orbit, so one orbit stays far below the bound)."""
+    one = "simulation.orbits=1"
+    cosim, _ = run("fig19b_dynamics_leo_thermal", one)
+    mono, _ = run("fig19b_dynamics_leo_thermal", one, "simulation.solver=monolithic")
+    difference = np.max(np.abs(angles(cosim) - angles(mono)))
+    assert difference < 1e-6, f"{difference:.3e} rad"
+
+
+def test_energy_is_conserved_over_one_orbit_without_damping_and_thermal_input():
+    """No damping, no δT, one orbit: relative energy drift below 1e-6 (the issue's bound)."""
+    _, s = run("fig19a_dynamics_leo", "simulation.orbits=1", "simulation.solver=monolithic",
+               "panel.damping_ratio=0.0")
+    assert s["energy_drift_rel"] < 1e-6, s["energy_drift_rel"]
+
+
+def test_ten_orbit_cosimulation_matches_monolithic_statistics(runs):
+    """Over ten orbits the slack switching makes trajectories diverge (chaos); robust
+    statistics must agree: max slack count within 5 tethers, max deflection and each angle's
+    envelope within 20 %."""
+    _, co = run("fig19b_dynamics_leo_thermal")
+    mono = runs["19b"][1]
+    assert abs(co["max_slack_count"] - mono["max_slack_count"]) <= 5
+    assert co["max_w_m"] == pytest.approx(mono["max_w_m"], rel=0.2)
+    for axis in ("roll", "pitch", "yaw"):
+        assert co["max_abs_rad"][axis] == pytest.approx(mono["max_abs_rad"][axis], rel=0.2), axis

@@ -14,6 +14,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 
 @dataclass(frozen=True)
@@ -45,7 +46,27 @@ class RankOneUpdated:
                        format="csc")
 
     def factorize(self) -> Callable[[np.ndarray], np.ndarray]:
-        """A solver b ↦ A⁻¹ b from one sparse LU of the bordered matrix."""
+        """A solver b ↦ A⁻¹ b.
+
+        A narrow-banded, positive definite S (the panel block: M̃ + γhC + βh²K of a time step)
+        gets a banded Cholesky plus Sherman–Morrison for the rank-one term — several times
+        faster per solve than a sparse LU, which is what a time loop pays for; anything else
+        one sparse LU of the bordered matrix.
+        """
+        banded = _banded_cholesky(self.sparse)
+        if banded is not None:
+            if self.coef == 0.0:
+                return banded
+            y_u = banded(self.u)
+            denominator = 1.0 + self.coef * (self.u @ y_u)
+            if abs(denominator) > 1e-12:
+                factor = self.coef / denominator
+
+                def solve_banded(b: np.ndarray) -> np.ndarray:
+                    y = banded(b)
+                    return y - np.multiply.outer(y_u, factor * (self.u @ y))
+
+                return solve_banded
         if self.coef == 0.0:
             lu = spla.splu(sp.csc_matrix(self.sparse))
             return lu.solve
@@ -76,6 +97,42 @@ class RankOneUpdated:
         else:
             negatives = int(np.sum(np.linalg.eigvalsh(mat.toarray()) < 0.0))
         return negatives - (1 if self.coef > 0.0 else 0)
+
+
+_BANDED_LIMIT = 0.15   # banded only if the half-bandwidth is below this fraction of n
+
+
+def _banded_cholesky(matrix: sp.spmatrix) -> Callable[[np.ndarray], np.ndarray] | None:
+    """Solver of a symmetric positive definite sparse ``matrix`` by banded Cholesky in the
+    narrower of its natural and reverse Cuthill–McKee orders; None when that band is too
+    wide to pay or the matrix is not positive definite."""
+    matrix = sp.csr_matrix(matrix)
+    n = matrix.shape[0]
+    best = None
+    for order in (np.arange(n), reverse_cuthill_mckee(matrix, symmetric_mode=True)):
+        rows, cols = matrix[order][:, order].nonzero()
+        width = int(np.max(np.abs(rows - cols))) if rows.size else 0
+        if best is None or width < best[0]:
+            best = (width, order)
+    width, order = best
+    if width > _BANDED_LIMIT * n:
+        return None
+    permuted = matrix[order][:, order].tocoo()
+    upper = permuted.row <= permuted.col
+    band = np.zeros((width + 1, n))
+    band[width + permuted.row[upper] - permuted.col[upper], permuted.col[upper]] = \
+        permuted.data[upper]
+    try:
+        factor = sla.cholesky_banded(band, lower=False)
+    except sla.LinAlgError:
+        return None
+    inverse = np.empty_like(order)
+    inverse[order] = np.arange(n)
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        return sla.cho_solve_banded((factor, False), b[order], check_finite=False)[inverse]
+
+    return solve
 
 
 class DiagonalDowndates:

@@ -90,9 +90,16 @@ class MonolithicSSPS:
             a0 = solve(rhs - dyn.gyro_coupling @ rate_p - dyn.stiff_coupling @ theta_p)
             b = self._response(key, lambda: -solve(coupling))
 
-            def torque(a_theta):
+            def panel_torque(a_theta):
                 a = a0 + b @ a_theta
                 return dyn.coupling_torque(PanelState(*correct(d_p, v_p, a, h), a))
+
+            # the torque is affine in θ̈: τ(θ̈) = τ₀ + T θ̈, three evaluations fix it
+            tau0 = panel_torque(np.zeros(3))
+            t_matrix = np.column_stack([panel_torque(e) - tau0 for e in np.eye(3)])
+
+            def torque(a_theta):
+                return tau0 + t_matrix @ a_theta
 
             solved["a_theta"] = a_theta = self._attitude_acceleration(
                 theta_p, rate_p, h, torque, att.inertia, n, att.theta[2])

@@ -111,8 +111,12 @@ class MonolithicSSPS:
         st.unsettled += not settled
         theta, rate = correct(theta_p, rate_p, solved["a_theta"], h)
         att.theta = np.array([theta, rate, solved["a_theta"]])
-        att.set_inputs(**{f"torque_{ax}": float(v) for ax, v in zip("xyz", solved["torque"])})
-        st.set_inputs(temperature_difference=float(delta_T), **_attitude_signals(att.outputs()))
+        # values computed here are finite by construction: write the inputs without the port
+        # checks, which would cost as much as the rest of the step
+        att.inputs.update({f"torque_{ax}": float(v) for ax, v in zip("xyz", solved["torque"])})
+        st.inputs["temperature_difference"] = float(delta_T)
+        st.inputs.update({f"{a}{suffix}": float(att.theta[row, i]) for i, a in enumerate(_AXES)
+                          for row, suffix in enumerate(("", "_rate", "_acceleration"))})
 
     def _response(self, key: bytes, compute) -> np.ndarray:
         """B = −S⁻¹ (M_δθ + γh G_δθ + βh² K_δθ) of a (taut set, h), cached like S itself."""

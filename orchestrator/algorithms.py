@@ -220,12 +220,15 @@ class IterativeGaussSeidel(GaussSeidel):
 
     Each step saves every slave's state, runs a pass (the first with linearly extrapolated
     inputs), and restores and repeats while the residual exceeds ``tolerance``, at most
-    ``max_iterations`` passes; the last pass is kept and its residual reported. The inputs a
-    pass must guess (those fed by slaves later in the order) are updated with Aitken's dynamic
-    relaxation, g ← g + ω r, r = (pass output − g), ω_k = −ω_{k−1} r_{k−1}·(r_k − r_{k−1}) /
-    |r_k − r_{k−1}|² (ω_1 = 1: the plain Gauss-Seidel update), which turns the linear
-    convergence of a strong (e.g. added-mass) coupling into a few passes. Every slave must be
-    able to roll back.
+    ``max_iterations`` passes; the last pass is kept and its residual reported. Every slave
+    must be able to roll back. The inputs a pass must guess g (those fed by slaves later in
+    the order) are updated from the residual r = (pass output − g) by
+
+    - "quasi-newton" (default): g ← g − J⁻¹ r with a Broyden estimate J of ∂r/∂g, started at
+      −I (the plain Gauss-Seidel update) and carried over from step to step, so that once the
+      coupling's Jacobian is learnt a step takes two or three passes;
+    - "aitken": g ← g + ω r with Aitken's dynamic relaxation ω;
+    - "none": g ← pass output (plain fixed-point passes).
 
     Parameters
     ----------
@@ -236,20 +239,23 @@ class IterativeGaussSeidel(GaussSeidel):
     max_iterations : int
         Most passes per step.
     relaxation : str
-        "aitken" (default) or "none" (plain fixed-point passes).
+        "quasi-newton", "aitken" or "none".
     """
 
+    RELAXATIONS = ("quasi-newton", "aitken", "none")
+
     def __init__(self, order: list[str], tolerance: float = 1e-10, max_iterations: int = 10,
-                 relaxation: str = "aitken"):
+                 relaxation: str = "quasi-newton"):
         super().__init__(order, "linear")
         if not tolerance > 0.0:
             raise ValueError(f"tolerance = {tolerance!r}: must be > 0")
         if max_iterations < 1:
             raise ValueError(f"max_iterations = {max_iterations!r}: must be >= 1")
-        if relaxation not in ("aitken", "none"):
-            raise ValueError(f"relaxation = {relaxation!r}: expected 'aitken' or 'none'")
+        if relaxation not in self.RELAXATIONS:
+            raise ValueError(f"relaxation = {relaxation!r}: expected one of {self.RELAXATIONS}")
         self.tolerance, self.max_iterations = tolerance, int(max_iterations)
         self.relaxation = relaxation
+        self._jacobian: np.ndarray | None = None     # Broyden estimate of ∂r/∂g
 
     def check(self, system: System) -> None:
         super().check(system)
@@ -280,18 +286,37 @@ class IterativeGaussSeidel(GaussSeidel):
                 for slave, token in zip(slaves, tokens):
                     slave.restore_state(token)
                 real = [i for i in guessed if exchange.links[i].real]
-                r = np.array([exchange.source_value(outputs, i) - used[i] for i in real])
-                if self.relaxation == "aitken" and previous is not None:
-                    dr = r - previous
-                    denominator = float(dr @ dr)
-                    if denominator > 0.0:
-                        omega = -omega * float(previous @ dr) / denominator
-                previous = r
+                g = np.array([used[i] for i in real], float)
+                r = np.array([exchange.source_value(outputs, i) for i in real], float) - g
+                step, omega = self._update(g, r, previous, omega)
+                previous = (g, r)
                 guesses = {i: exchange.source_value(outputs, i) for i in guessed}
-                guesses.update({i: used[i] + omega * ri for i, ri in zip(real, r)})
+                guesses.update({i: gi + si for i, gi, si in zip(real, g, step)})
         finally:
             for slave, token in zip(slaves, tokens):
                 slave.free_state(token)
+
+    def _update(self, g, r, previous, omega) -> tuple[np.ndarray, float]:
+        """The change of the guessed inputs from the residual r at g, and Aitken's ω."""
+        if self.relaxation == "none":
+            return r, omega
+        if self.relaxation == "aitken":
+            if previous is not None:
+                dr = r - previous[1]
+                if dr @ dr > 0.0:
+                    omega = -omega * float(previous[1] @ dr) / float(dr @ dr)
+            return omega * r, omega
+        if self._jacobian is None or self._jacobian.shape != (r.size, r.size):
+            self._jacobian = -np.eye(r.size)
+        if previous is not None:
+            dg, dr = g - previous[0], r - previous[1]
+            if dg @ dg > 0.0:
+                self._jacobian += np.outer(dr - self._jacobian @ dg, dg) / float(dg @ dg)
+        try:
+            return -np.linalg.solve(self._jacobian, r), omega
+        except np.linalg.LinAlgError:
+            self._jacobian = -np.eye(r.size)
+            return r, omega
 
 
 INIT_TOLERANCE = 1e-13    # relative change of an input that still counts at t0

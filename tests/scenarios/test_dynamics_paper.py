@@ -86,14 +86,16 @@ def test_energy_is_conserved_over_one_orbit_without_damping_and_thermal_input():
 def test_ten_orbit_cosimulation_matches_monolithic_statistics(runs):
     """Over ten orbits the slack switching makes trajectories diverge (chaos); robust
     statistics must agree: max slack count within 5 tethers, max deflection and the pitch
-    envelope (thermally forced) within 20 %. Roll and yaw are the "divergent tendencies" of
-    the paper: their 10-orbit maxima moved 25-30 % between two correct runs whose initial
-    states differed by 1e-7, so they are held to a factor of 2."""
+    envelope (thermally forced, measured equal to 1e-6) within 20 %. Roll and yaw are the
+    paper's "divergent tendencies": their 10-orbit maxima are not robust — two correct runs
+    whose initial states differed by 1e-7 gave yaw maxima of 4.0e-3 and 7.7e-3 rad — so they
+    are held to an absolute 5e-3 rad, half the figure's scale."""
     _, co = run("fig19b_dynamics_leo_thermal")
     mono = runs["19b"][1]
     assert abs(co["max_slack_count"] - mono["max_slack_count"]) <= 5
     assert co["max_w_m"] == pytest.approx(mono["max_w_m"], rel=0.2)
     assert co["max_abs_rad"]["pitch"] == pytest.approx(mono["max_abs_rad"]["pitch"], rel=0.2)
     for axis in ("roll", "yaw"):
-        ratio = co["max_abs_rad"][axis] / mono["max_abs_rad"][axis]
-        assert 0.5 < ratio < 2.0, f"{axis}: co-simulation / monolithic envelope {ratio:.2f}"
+        gap = abs(co["max_abs_rad"][axis] - mono["max_abs_rad"][axis])
+        assert gap < 5e-3, f"{axis}: envelopes {co['max_abs_rad'][axis]:.3e} and " \
+            f"{mono['max_abs_rad'][axis]:.3e} rad"

@@ -186,13 +186,10 @@ def _monolithic(scenario, sys_: System, obs, s: Settings, on_step) -> Run:
     times = []
 
     def observe(t):
-        grouped: dict[str, dict] = {n: {} for n in ssps.SLAVES}
-        for key, value in mono.outputs().items():
-            slave, _, variable = key.partition(".")
-            grouped[slave][variable] = value
+        outputs = mono.outputs()
         times.append(t)
         for o in obs:
-            o.observe(t, grouped)
+            o.observe(t, outputs)
 
     try:
         mono.initialize(0.0)

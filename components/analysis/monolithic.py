@@ -55,12 +55,10 @@ class MonolithicSSPS:
             torque = new
             att.set_inputs(**torque)
 
-    def outputs(self) -> dict:
-        out = {}
-        for component in (self.environment, self.attitude, self.structure):
-            name = type(component).__name__
-            out.update({f"{name}.{k}": v for k, v in component.outputs().items()})
-        return out
+    def outputs(self) -> dict[str, dict]:
+        """{component name: its outputs}."""
+        return {type(c).__name__: c.outputs()
+                for c in (self.environment, self.attitude, self.structure)}
 
     def step(self, t: float, h: float) -> None:
         """Advance all three from ``t`` to ``t + h`` [s] in equal coupled sub-steps."""

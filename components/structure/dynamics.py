@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from components.linalg import DiagonalDowndates, RankOneUpdated
+from components.linalg import DiagonalFamily, RankOneUpdated
 from components.newmark import BETA, GAMMA, correct, predict
 from components.structure.floating_frame import N_ATTITUDE, FloatingFrameModel
 
@@ -53,7 +53,7 @@ class PanelDynamics:
         self.load_tidal = model.load(0.0)[p]
         self.load_per_kelvin = model.load(1.0)[p] - self.load_tidal
         self._factors: OrderedDict[bytes, object] = OrderedDict()
-        self._bases: dict = {}      # h -> DiagonalDowndates of the all-taut S; 'mass' -> M̃
+        self._bases: dict = {}      # h -> DiagonalFamily of the step matrix; 'mass' -> M̃
 
     def _tether_k(self, taut: np.ndarray) -> np.ndarray:
         return np.where(taut, self.model.tethers.stiffness, 0.0).ravel()
@@ -112,8 +112,8 @@ class PanelDynamics:
     def _factor(self, taut: np.ndarray, h: float):
         """Solver of S = M̃ + γ h C(taut) + β h² K(taut), cached per (taut set, h).
 
-        One sparse factorisation per h, with every tether taut; other taut sets are Woodbury
-        downdates of it (``DiagonalDowndates``), so a slack change costs no refactorisation.
+        The family of one h (``DiagonalFamily``) makes a new taut set cheap: a banded
+        Cholesky with the slack tethers' diagonal taken out, or a Woodbury downdate.
         """
         key = _key(taut, h)
         if key in self._factors:
@@ -133,7 +133,7 @@ class PanelDynamics:
             self._bases["mass"] = self.mass.factorize()
         return self._bases["mass"]
 
-    def _all_taut(self, h: float) -> DiagonalDowndates:
+    def _all_taut(self, h: float) -> DiagonalFamily:
         if h not in self._bases:
             c_h, k_h = GAMMA * h * self.rayleigh_beta, BETA * h * h
             n = self.mass.shape[0]
@@ -142,9 +142,9 @@ class PanelDynamics:
                                     shape=(n, n))
             sparse = self.mass.sparse + c_h * self.model.K_p + k_h * self.stiff_free.sparse \
                 + tethers
-            solve = RankOneUpdated(sparse.tocsr(), self.mass.coef + k_h * self.stiff_free.coef,
-                                   self.mass.u).factorize()
-            self._bases[h] = DiagonalDowndates(solve, self.tether_dofs, k_tether, n)
+            matrix = RankOneUpdated(sparse.tocsr(), self.mass.coef + k_h * self.stiff_free.coef,
+                                    self.mass.u)
+            self._bases[h] = DiagonalFamily(matrix, self.tether_dofs, k_tether)
         return self._bases[h]
 
     def step(self, state: PanelState, h: float, load: np.ndarray,

@@ -8,6 +8,7 @@ for one sub-step means enforcing the equation at the end of the step with the ne
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import fields
 
@@ -178,8 +179,13 @@ class Structure(PortedComponent):
                                    self.inputs["temperature_difference"])
         out.update({f"angular_momentum_{ax}": float(v)
                     for ax, v in zip("xyz", dyn.angular_momentum(self.state))})
-        for (i, j), value in np.ndenumerate(w):
-            out[f"w[{i},{j}]"] = float(value)
-        for (i, j), value in np.ndenumerate(tension):
-            out[f"tension[{i},{j}]"] = float(value)
+        out.update(zip(self._field_names(w.shape), [*w.ravel().tolist(),
+                                                    *tension.ravel().tolist()]))
         return out
+
+    @staticmethod
+    @functools.cache
+    def _field_names(shape: tuple[int, int]) -> tuple[str, ...]:
+        """Output names of the w and tension fields, row-major over the tether nodes."""
+        return tuple(f"{q}[{i},{j}]" for q in ("w", "tension")
+                     for i in range(shape[0]) for j in range(shape[1]))

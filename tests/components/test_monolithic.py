@@ -24,11 +24,11 @@ def test_free_pitch_oscillation_has_the_gyroscopic_modal_frequency(solved):
                             Attitude(pitch_rate0=1e-3 * N_LEO, max_substep=h),
                             Structure(max_substep=h, damping_ratio=0.0))
     system.initialize(0.0)
-    pitch = [system.outputs()["Attitude.pitch"]]
+    pitch = [system.outputs()["Attitude"]["pitch"]]
     steps = 620
     for k in range(steps):
         system.step(k * h, h)
-        pitch.append(system.outputs()["Attitude.pitch"])
+        pitch.append(system.outputs()["Attitude"]["pitch"])
     t, y = h * np.arange(steps + 1), np.array(pitch)
     k = np.nonzero((y[:-1] > 0.0) & (y[1:] <= 0.0))[0]
     crossings = t[k] + y[k] * h / (y[k] - y[k + 1])

@@ -23,7 +23,7 @@ KINDS = ("equilibrium", "modes", "sweep", "simulate")
 SWEEP_ANALYSES = ("equilibrium", "modes", "simulate")
 ALGORITHMS = ("jacobi", "gauss-seidel", "iterative")
 SOLVERS = ("cosim", "monolithic")
-EXTRAPOLATIONS = ("zoh", "linear")
+EXTRAPOLATIONS = ("auto", "zoh", "linear")
 DYNAMIC_SECTIONS = ("simulation", "initial")   # only for simulate runs
 FMU_KEYS = {name: f"simulation.{name.lower()}_fmu" for name in ("Environment", "Attitude",
                                                                   "Structure")}
@@ -123,8 +123,9 @@ SCHEMA: dict[str, Key] = {
                                 default="iterative"),
     "simulation.solver": Key(str, "", "cosim (the three FMUs) or monolithic (the components "
                              "coupled directly)", choices=SOLVERS, default="cosim"),
-    "simulation.extrapolation": Key(str, "", "input extrapolation of jacobi / gauss-seidel",
-                                    choices=EXTRAPOLATIONS, default="linear"),
+    "simulation.extrapolation": Key(str, "", "input extrapolation of jacobi / gauss-seidel: "
+                                    "zoh, linear, or auto (jacobi: zoh, gauss-seidel: linear)",
+                                    choices=EXTRAPOLATIONS, default="auto"),
     "simulation.tolerance": Key(float, "1", "interface residual of the iterative scheme",
                                 _positive, default=1e-9),
     "simulation.max_iterations": Key(int, "1", "passes per step of the iterative scheme",

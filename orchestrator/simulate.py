@@ -59,12 +59,23 @@ def _parameters(scenario: Scenario) -> dict[str, dict[str, Any]]:
         "delta_T": v["thermal.delta_T"]})
 
 
+# "auto" extrapolation: linear extrapolation in Jacobi destabilises the SSPS's added-mass
+# coupling (θ̈ ↔ torque, gain μ ≈ 0.15 = panel / rigid rotary inertia): both connections are
+# extrapolated and delayed, so the loop z² = μ (2 − 1/z)² has a root beyond −1 (9μ > 1 at
+# z = −1); with zero-order hold z² = μ, |z| ≈ 0.4. Gauss-Seidel closes the loop once:
+# z² + 2μz − μ = 0, stable, and linear extrapolation makes it second order.
+AUTO_EXTRAPOLATION = {"jacobi": "zoh", "gauss-seidel": "linear"}
+
+
 def _algorithm(v: dict):
     name, order = v["simulation.algorithm"], list(ssps.SLAVES)
+    extrapolation = v["simulation.extrapolation"]
+    if extrapolation == "auto":
+        extrapolation = AUTO_EXTRAPOLATION.get(name, "linear")
     if name == "jacobi":
-        return Jacobi(v["simulation.extrapolation"])
+        return Jacobi(extrapolation)
     if name == "gauss-seidel":
-        return GaussSeidel(order, v["simulation.extrapolation"])
+        return GaussSeidel(order, extrapolation)
     return IterativeGaussSeidel(order, v["simulation.tolerance"], v["simulation.max_iterations"])
 
 

@@ -99,3 +99,18 @@ def test_ten_orbit_cosimulation_matches_monolithic_statistics(runs):
         gap = abs(co["max_abs_rad"][axis] - mono["max_abs_rad"][axis])
         assert gap < 5e-3, f"{axis}: envelopes {co['max_abs_rad'][axis]:.3e} and " \
             f"{mono['max_abs_rad'][axis]:.3e} rad"
+
+
+@pytest.mark.parametrize("algorithm, extrapolation", [("jacobi", "zoh"),
+                                                      ("gauss-seidel", "linear")])
+def test_non_iterative_schemes_stay_stable_over_one_orbit(algorithm, extrapolation):
+    """One pass per step (the defaults of ``extrapolation = auto``) over a whole orbit with
+    slack switching: bounded, and close to the monolithic motion (error reported)."""
+    one = "simulation.orbits=1"
+    co, _ = run("fig19b_dynamics_leo_thermal", one, f"simulation.algorithm={algorithm}",
+                f"simulation.extrapolation={extrapolation}")
+    mono, _ = run("fig19b_dynamics_leo_thermal", one, "simulation.solver=monolithic")
+    error = np.max(np.abs(angles(co) - angles(mono)))
+    scale = np.max(np.abs(angles(mono)))
+    print(f"{algorithm}/{extrapolation}: max angle error {error:.3e} rad of {scale:.3e} rad")
+    assert error < 0.1 * scale, f"{error:.3e} rad vs motion {scale:.3e} rad"

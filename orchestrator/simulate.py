@@ -37,7 +37,6 @@ class Settings:
     steps: int
     step: float          # [s]
     period: float        # orbital period [s]
-    values: dict         # the scenario's dotted keys
 
     @property
     def t_end(self) -> float:
@@ -46,9 +45,8 @@ class Settings:
 
 def settings(scenario: Scenario) -> Settings:
     """The run settings of a validated simulate scenario."""
-    v = scenario.values
-    return Settings(scenario.simulation_steps(), v["simulation.step"],
-                    scenario.physics().orbit.period, v)
+    return Settings(scenario.simulation_steps(), scenario.values["simulation.step"],
+                    scenario.physics().orbit.period)
 
 
 def _parameters(scenario: Scenario) -> dict[str, dict[str, Any]]:

@@ -32,7 +32,9 @@ if __name__ == "__main__":
     print(f"{orbits} LEO orbits, Fig. 16 δT, step 5 s")
     mono = measure(orbits, "monolithic")
     cosim = measure(orbits, "cosim")
+    seidel = measure(orbits, "cosim", "gauss-seidel")
     jacobi = measure(orbits, "cosim", "jacobi")
-    print(f"monolithic / 5 s target          : {mono['wall'] / 5.0:6.2f}")
-    print(f"co-simulation / monolithic        : {cosim['wall'] / mono['wall']:6.2f} (target 1.5)")
-    print(f"Jacobi co-simulation / monolithic : {jacobi['wall'] / mono['wall']:6.2f}")
+    print(f"monolithic / 5 s target                 : {mono['wall'] / 5.0:6.2f}")
+    for name, run in (("iterative", cosim), ("gauss-seidel", seidel), ("jacobi", jacobi)):
+        print(f"co-simulation {name:>12s} / monolithic : {run['wall'] / mono['wall']:6.2f} "
+              f"(target 1.5)")

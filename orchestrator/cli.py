@@ -28,16 +28,23 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    if args.scenario.suffix.lower() == ".ssp":      # an SSP archive (orchestrator.ssp)
+        from orchestrator.ssp import run_command
+
+        return run_command(args.scenario, args.out, args.set)
     scenario = load(args.scenario, args.set)
     # Imported after validation: bad input is reported without loading the solvers.
+    from orchestrator.distributed import engine_for
     from orchestrator.run import execute, results_folder
     from orchestrator.simulate import preflight
 
     preflight(scenario)
+    engine = engine_for(scenario, args.scheduler)   # an unreachable scheduler: exit 2 here
 
     out = results_folder(args.out or DEFAULT_RESULTS / scenario.name)
     try:
-        summary = execute(scenario, out)
+        with engine:
+            summary = execute(scenario, out)
     except Exception:
         traceback.print_exc()
         return EXIT_FAILED
@@ -59,6 +66,12 @@ def _reproduce(args: argparse.Namespace) -> int:
         else EXIT_FAILED
 
 
+def _export_ssp(args: argparse.Namespace) -> int:
+    from orchestrator.ssp import export_command
+
+    return export_command(args.scenario, args.out, args.set)
+
+
 def _fmus_build(args: argparse.Namespace) -> int:
     from fmus.build import build_fmus
 
@@ -72,10 +85,13 @@ def _parser() -> argparse.ArgumentParser:
                                      "multi-tethers (Ishimura & Higuchi 2007): statics and modes.")
     commands = parser.add_subparsers(required=True, metavar="COMMAND")
     run = commands.add_parser("run", help="run one scenario file")
-    run.add_argument("scenario", type=Path, help="scenario TOML file")
+    run.add_argument("scenario", type=Path, help="scenario TOML file or SSP archive (.ssp)")
     run.add_argument("--out", type=Path, help="results folder (default results/<scenario name>)")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                      help="override a dotted key with a TOML value, e.g. tethers.diameter=2e-4")
+    run.add_argument("--scheduler", metavar="ADDRESS",
+                     help="a sweep's points on the Dask scheduler at ADDRESS (tcp://host:port); "
+                     "default: an embedded 2-worker LocalCluster; 'none': serially")
     run.set_defaults(command=_run)
     reproduce = commands.add_parser("reproduce", help="run every paper scenario and write "
                                     "report.md against the published numbers")
@@ -90,6 +106,13 @@ def _parser() -> argparse.ArgumentParser:
                                      ".fmu (skipped when newer than the sources)")
     build.add_argument("--out", type=Path, help="folder (default fmus/dist)")
     build.set_defaults(command=_fmus_build)
+    export = commands.add_parser("export-ssp", help="write a simulate scenario as an SSP 1.0 "
+                                 "archive (SystemStructure.ssd + the FMUs in resources/)")
+    export.add_argument("scenario", type=Path, help="scenario TOML file (kind simulate)")
+    export.add_argument("-o", "--out", type=Path, required=True, help="the .ssp file to write")
+    export.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a dotted key, e.g. simulation.orbits=1")
+    export.set_defaults(command=_export_ssp)
     return parser
 
 

@@ -7,6 +7,7 @@ figures. A run that finds no stable equilibrium, or fails otherwise, still write
 from __future__ import annotations
 
 import json
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -113,22 +114,54 @@ def _run_configuration(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
     return out
 
 
+def sweep_point(path: str, values: dict[str, Any], analysis: str) -> dict[str, Any]:
+    """The results of one sweep point, as its entry of ``summary["sweep"]["points"]`` without
+    the ``value``: a pure function of the scenario file and the point's complete values, so
+    that a Dask worker can run it. NoStableEquilibrium, or a simulation that fails, is the
+    entry's ``error``; any other exception is the engine's to report."""
+    point = Scenario(Path(path), values)
+    if analysis == "simulate":
+        from orchestrator import simulate
+
+        run = simulate.simulate(point, progress=False)   # the sweep draws its own bar
+        entry = {"simulate": simulate.summary(point, run)}
+        if run.error:
+            entry["error"] = run.error["message"]
+        return entry
+    try:
+        solution = solve(point, analysis == "modes")
+    except NoStableEquilibrium as exc:
+        return {"error": _no_equilibrium(exc)}
+    entry = {"equilibrium": equilibrium_summary(solution.equilibrium)}
+    if analysis == "modes":
+        entry["modes"] = modes_summary(solution.modes)
+    return entry
+
+
+def _sweep_entries(scenario: Scenario) -> list[dict[str, Any]]:
+    """Every point's entry, in the order of the values, from the active sweep engine; the
+    failed ones are named on stderr with their value and error."""
+    from orchestrator import distributed
+
+    parameter, analysis = scenario.values["sweep.parameter"], scenario.values["sweep.analysis"]
+    pairs = scenario.sweep_points()
+    outcomes = distributed.run_points(
+        sweep_point, [(str(point.path), point.values, analysis) for _, point in pairs],
+        scenario.name)
+    entries = [{"value": value} | (result if error is None else {"error": error})
+               for (value, _), (result, error) in zip(pairs, outcomes)]
+    for entry in entries:
+        if "error" in entry:
+            print(f"ssps: {scenario.name}: {parameter} = {entry['value']!r}: {entry['error']}",
+                  file=sys.stderr)
+    return entries
+
+
 def _run_sweep(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
     if scenario.values["sweep.analysis"] == "simulate":
         return _run_simulation_sweep(scenario, out_dir)
     parameter = scenario.values["sweep.parameter"]
-    with_modes = scenario.values["sweep.analysis"] == "modes"
-    points = []
-    for value, point in scenario.sweep_points():
-        try:
-            solution = solve(point, with_modes)
-        except NoStableEquilibrium as exc:
-            points.append({"value": value, "error": _no_equilibrium(exc)})
-            continue
-        entry = {"value": value, "equilibrium": equilibrium_summary(solution.equilibrium)}
-        if with_modes:
-            entry["modes"] = modes_summary(solution.modes)
-        points.append(entry)
+    points = _sweep_entries(scenario)
     sweep = {"parameter": parameter, "values": list(scenario.values["sweep.values"]),
              "analysis": scenario.values["sweep.analysis"], "points": points}
     tables.write_sweep(sweep, out_dir / "sweep.csv")
@@ -141,18 +174,16 @@ def _run_sweep(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
 
 def _run_simulation_sweep(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
     """One simulation per value; max |angle| over each run against the value (Fig. 17)."""
-    from orchestrator import figures_dynamics, simulate
+    from orchestrator import figures_dynamics
 
-    parameter, points = scenario.values["sweep.parameter"], []
-    for value, point in scenario.sweep_points():
-        run = simulate.simulate(point)
-        entry = {"value": value, "simulate": simulate.summary(point, run)}
-        if run.error:
-            entry["error"] = run.error["message"]
-        points.append(entry)
+    parameter, points = scenario.values["sweep.parameter"], _sweep_entries(scenario)
     sweep = {"parameter": parameter, "values": list(scenario.values["sweep.values"]),
              "analysis": "simulate", "points": points}
-    tables.write_simulation_sweep(sweep, out_dir / "sweep.csv")
+    # A point whose worker raised has no "simulate" entry: blank cells in its table row.
+    blank = {"max_abs_rad": dict.fromkeys(("roll", "pitch", "yaw"), ""),
+             "max_slack_count": "", "complete": False}
+    tables.write_simulation_sweep(sweep | {"points": [{"simulate": blank} | p for p in points]},
+                                  out_dir / "sweep.csv")
     done = [p for p in points if "error" not in p]
     figures_dynamics.amplitude_sweep(
         np.array([p["value"] for p in done]),

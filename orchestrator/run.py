@@ -152,9 +152,15 @@ def _sweep_entries(scenario: Scenario) -> list[dict[str, Any]]:
                for (value, _), (result, error) in zip(pairs, outcomes)]
     for entry in entries:
         if "error" in entry:
-            print(f"ssps: {scenario.name}: {parameter} = {entry['value']!r}: {entry['error']}",
-                  file=sys.stderr)
+            print(f"ssps: {scenario.name}: {_point_label(parameter, entry['value'])}: "
+                  f"{entry['error']}", file=sys.stderr)
     return entries
+
+
+def _point_label(parameter: str, value: Any) -> str:
+    """``key = value``; a grid point's value is a {key: value} table (one pair per key)."""
+    pairs = value.items() if isinstance(value, dict) else [(parameter, value)]
+    return ", ".join(f"{k} = {v!r}" for k, v in pairs)
 
 
 def _run_sweep(scenario: Scenario, out_dir: Path) -> dict[str, Any]:

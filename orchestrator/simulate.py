@@ -49,7 +49,8 @@ def settings(scenario: Scenario) -> Settings:
                     scenario.physics().orbit.period)
 
 
-def _parameters(scenario: Scenario) -> dict[str, dict[str, Any]]:
+def slave_parameters(scenario: Scenario) -> dict[str, dict[str, Any]]:
+    """Per-slave parameters of a simulate scenario (see ``ssps.parameters``)."""
     v = scenario.values
     return ssps.parameters(scenario.physics(), {
         "step": v["simulation.step"], "rate_fraction": v["initial.rate_fraction"],
@@ -117,7 +118,7 @@ def observers(scenario: Scenario):
 
 def system(scenario: Scenario, solver: str) -> System:
     """The SSPS system of FMU slaves (cosim) or in-process slaves (monolithic: ports only)."""
-    params = _parameters(scenario)
+    params = slave_parameters(scenario)
     if solver == "monolithic":
         slaves = {n: InProcessSlave(COMPONENTS[n], n) for n in ssps.SLAVES}
     else:

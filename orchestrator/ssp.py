@@ -1,0 +1,591 @@
+"""SSP 1.0 archives: export a simulate scenario as ``NAME.ssp``, run any ``.ssp`` through our master.
+
+An archive is a zip holding ``SystemStructure.ssd`` and the FMUs under ``resources/``. The
+``.ssd`` uses the SSP 1.0 namespaces with the literal prefixes ``ssd``/``ssc``/``ssv``
+(libcosim's parser matches the prefixes, not the namespace URIs). The step size is written as
+libcosim's annotation ``com.opensimulationplatform`` →
+``osp:Algorithm/osp:FixedStepAlgorithm@baseStepSize`` [s] in the ``DefaultExperiment``, whose
+``stopTime`` [s] is the run length; our algorithm settings go in a second annotation
+(``org.ssps-cosim``) that other tools ignore.
+
+Running an archive: members are extracted to a temporary folder (a member that is absolute or
+escapes the folder is refused), the ``.ssd`` is parsed, one ``FMUSlave`` is built per
+component (``source`` relative to the ``.ssd``), its ``ParameterBindings`` (inline or a
+``.ssv`` file) become the parameters and its ``Connections`` the system's connections. The
+``Elements`` order is the order of initialisation and of Gauss-Seidel. Every problem found
+before the run raises ``SSPError`` (a ``ScenarioError``: exit status 2, nothing written).
+
+Running an FMU or an SSP archive runs the code inside it, with this process's rights.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+import xml.etree.ElementTree as ET
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path, PurePosixPath
+from typing import Any, Iterable
+from xml.sax.saxutils import quoteattr
+
+import numpy as np
+
+from orchestrator.scenario import (FMU_KEYS, Scenario, ScenarioError,
+                                   check, load, parse_override)
+
+SSD_NAME = "SystemStructure.ssd"
+NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+      "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+      "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+      "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+      "ssps": "https://github.com/ssps-cosim/ssp"}
+OSP_ANNOTATION, OUR_ANNOTATION = "com.opensimulationplatform", "org.ssps-cosim"
+# settings of an SSP run taken from our annotation and from --set [their scenario key]
+RUN_KEYS = ("simulation.algorithm", "simulation.extrapolation", "simulation.tolerance",
+            "simulation.max_iterations", "simulation.step")
+STOP_KEY = "simulation.stop_time"     # [s], SSP runs only (a foreign system has no orbit)
+_TYPES = ("Real", "Integer", "String")
+
+
+class SSPError(ScenarioError):
+    """A bad SSP archive or export request; the message names the file and the element."""
+
+
+# ---------------------------------------------------------------- export
+
+
+def export(scenario: Scenario, out: str | Path) -> Path:
+    """Write the simulate ``scenario`` as the SSP archive ``out``; return its path.
+
+    The FMUs are built (or reused) and the system is checked first; the archive is written to a
+    temporary file next to ``out`` and moved into place only when complete.
+    """
+    from orchestrator import simulate, ssps
+
+    out = Path(out)
+    if scenario.kind != "simulate":
+        raise SSPError(f"{scenario.path}: kind = {scenario.kind!r}: only a simulate scenario "
+                       "can be exported as SSP")
+    if scenario.values["simulation.solver"] != "cosim":
+        raise SSPError(f"{scenario.path}: simulation.solver must be 'cosim' to export FMUs")
+    if out.suffix != ".ssp":
+        raise SSPError(f"-o {out}: the archive name must end in .ssp")
+    if out.is_dir() or not out.parent.is_dir():
+        raise SSPError(f"-o {out}: is a folder or its folder does not exist")
+    simulate.preflight(scenario)           # FMUs build and load, connections check
+    v = scenario.values
+    own = ssps.fmu_paths(Path(v["simulation.fmu_dir"]))
+    fmus = {n: Path(v[FMU_KEYS[n]] or own[n]) for n in ssps.SLAVES}
+    ssd = ssd_text(scenario.name, fmus, ssps.CONNECTIONS, simulate.slave_parameters(scenario),
+                   v["simulation.step"], simulate.settings(scenario).t_end, _settings_of(v))
+    handle, part = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".part", dir=out.parent)
+    os.close(handle)
+    try:
+        with zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as archive:
+            archive.writestr(SSD_NAME, ssd)
+            for name, path in fmus.items():
+                archive.write(path, f"resources/{name}.fmu")
+        os.replace(part, out)
+    finally:
+        Path(part).unlink(missing_ok=True)
+    return out
+
+
+def _settings_of(values: dict) -> dict[str, Any]:
+    return {k.split(".", 1)[1]: values[k] for k in RUN_KEYS if k != "simulation.step"}
+
+
+def ssd_text(name: str, fmus: dict[str, Path], connections, parameters: dict[str, dict],
+             step: float, stop_time: float, settings: dict[str, Any]) -> str:
+    """The ``SystemStructure.ssd`` of components ``fmus`` ({name: FMU file}, in order)."""
+    from fmpy import read_model_description
+
+    elements = []
+    for comp, path in fmus.items():
+        md = read_model_description(str(path))
+        variables = [x for x in md.modelVariables
+                     if x.causality in ("parameter", "input", "output") and x.type in _TYPES]
+        types = {x.name: x.type for x in variables}
+        connectors = "".join(
+            f"<ssd:Connector name={quoteattr(x.name)} kind=\"{x.causality}\">"
+            f"<ssc:{x.type}{_unit_attr(x.unit) if x.type == 'Real' else ''}/></ssd:Connector>"
+            for x in variables)
+        values = "".join(
+            f"<ssv:Parameter name={quoteattr(k)}><ssv:{types[k]} value={quoteattr(_text(val))}/>"
+            f"</ssv:Parameter>" for k, val in parameters.get(comp, {}).items())
+        elements.append(
+            f'<ssd:Component name={quoteattr(comp)} type="application/x-fmu-sharedlibrary" '
+            f'source="resources/{comp}.fmu"><ssd:Connectors>{connectors}</ssd:Connectors>'
+            f'<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>'
+            f'<ssv:ParameterSet version="1.0" name={quoteattr(comp + "_parameters")}>'
+            f'<ssv:Parameters>{values}</ssv:Parameters></ssv:ParameterSet>'
+            f'</ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>'
+            f'</ssd:Component>')
+    links = "".join(
+        f'<ssd:Connection startElement={quoteattr(c.source_slave)} '
+        f'startConnector={quoteattr(c.source_variable)} endElement={quoteattr(c.target_slave)} '
+        f'endConnector={quoteattr(c.target_variable)}/>' for c in connections)
+    ours = " ".join(f"{k}={quoteattr(_text(val))}" for k, val in settings.items())
+    namespaces = " ".join(f'xmlns:{p}="{uri}"' for p, uri in NS.items())
+    return "\n".join([
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<ssd:SystemStructureDescription {namespaces} version="1.0" name={quoteattr(name)}>',
+        f'<ssd:System name={quoteattr(name)}><ssd:Elements>', *elements, "</ssd:Elements>",
+        f"<ssd:Connections>{links}</ssd:Connections></ssd:System>",
+        f'<ssd:DefaultExperiment startTime="0.0" stopTime="{stop_time!r}"><ssd:Annotations>',
+        f'<ssc:Annotation type="{OSP_ANNOTATION}"><osp:Algorithm>'
+        f'<osp:FixedStepAlgorithm baseStepSize="{float(step)!r}"/></osp:Algorithm>'
+        f'</ssc:Annotation>',
+        f'<ssc:Annotation type="{OUR_ANNOTATION}"><ssps:Simulation {ours}/></ssc:Annotation>',
+        "</ssd:Annotations></ssd:DefaultExperiment>",
+        "</ssd:SystemStructureDescription>", ""])
+
+
+def _unit_attr(unit: str | None) -> str:
+    return f" unit={quoteattr(unit)}" if unit else ""
+
+
+def _text(value: Any) -> str:
+    return repr(float(value)) if isinstance(value, float) else str(value)
+
+
+# ---------------------------------------------------------------- extract and parse
+
+
+def extract(archive: Path, folder: Path) -> None:
+    """Extract the zip ``archive`` into ``folder``, refusing absolute or escaping members."""
+    try:
+        zf = zipfile.ZipFile(archive)
+    except (zipfile.BadZipFile, OSError) as exc:
+        raise SSPError(f"{archive}: not a readable SSP (zip) archive ({exc})") from None
+    root = folder.resolve()
+    with zf:
+        for member in zf.infolist():
+            name = member.filename
+            pure = PurePosixPath(name.replace("\\", "/"))
+            target = (root / pure).resolve()
+            if pure.is_absolute() or (pure.parts and ":" in pure.parts[0]):
+                raise SSPError(f"{archive}: member {name!r} has an absolute path: refused")
+            if ".." in pure.parts or not target.is_relative_to(root):
+                raise SSPError(f"{archive}: member {name!r} escapes the extraction folder "
+                               "(zip slip): refused")
+        zf.extractall(root)
+
+
+@dataclass
+class Component:
+    """One ``ssd:Component``: its FMU file, declared connectors and bound parameters."""
+
+    name: str
+    source: Path
+    connectors: dict[str, str] = field(default_factory=dict)        # {name: kind}
+    parameters: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class Description:
+    """What a ``.ssd`` describes."""
+
+    name: str
+    components: list[Component]
+    connections: list        # list[Connection]
+    step: float | None       # [s], from libcosim's annotation
+    stop_time: float | None  # [s]
+    settings: dict[str, str]  # our annotation's attributes (text)
+
+
+def _q(tag: str) -> str:
+    prefix, local = tag.split(":")
+    return f"{{{NS[prefix]}}}{local}"
+
+
+def _required(node: ET.Element, attribute: str, where: str) -> str:
+    value = node.get(attribute)
+    if value is None or value == "":
+        raise SSPError(f"{where}: missing attribute {attribute!r}")
+    return value
+
+
+def parse(ssd: Path) -> Description:
+    """Parse ``ssd`` (the folder of it is the base of relative sources); SSPError on any flaw."""
+    from orchestrator.system import Connection
+
+    label = ssd.name
+    try:
+        root = ET.parse(ssd).getroot()
+    except ET.ParseError as exc:
+        raise SSPError(f"{label}: malformed XML ({exc})") from None
+    if root.tag != _q("ssd:SystemStructureDescription"):
+        raise SSPError(f"{label}: root element {root.tag!r} is not "
+                       "ssd:SystemStructureDescription (SSP 1.0 namespace)")
+    system = root.find("ssd:System", NS)
+    if system is None:
+        raise SSPError(f"{label}: no ssd:System element")
+    elements = system.find("ssd:Elements", NS)
+    if elements is None or not elements.findall("ssd:Component", NS):
+        raise SSPError(f"{label}: ssd:System has no ssd:Elements/ssd:Component")
+    components = [_component(c, ssd, label) for c in elements.findall("ssd:Component", NS)]
+    names = [c.name for c in components]
+    if len(set(names)) != len(names):
+        raise SSPError(f"{label}: two ssd:Component elements have the same name")
+    connections = []
+    for i, c in enumerate(system.findall("ssd:Connections/ssd:Connection", NS)):
+        where = f"{label}: ssd:Connection #{i + 1}"
+        ends = [_required(c, a, where) if c.get(a) is not None else None for a in
+                ("startElement", "startConnector", "endElement", "endConnector")]
+        if ends[0] is None or ends[2] is None:
+            raise SSPError(f"{where}: a connection to the system's own connectors is not "
+                           "supported (startElement and endElement are needed)")
+        for element in (ends[0], ends[2]):
+            if element not in names:
+                raise SSPError(f"{where}: no ssd:Component named {element!r}")
+        connections.append(Connection(f"{ends[0]}.{ends[1]}", f"{ends[2]}.{ends[3]}"))
+    step, stop, settings = _experiment(root, label)
+    return Description(root.get("name", ""), components, connections, step, stop, settings)
+
+
+def _component(node: ET.Element, ssd: Path, label: str) -> Component:
+    name = _required(node, "name", f"{label}: ssd:Component")
+    where = f"{label}: ssd:Component {name!r}"
+    source = _required(node, "source", where)
+    base = ssd.parent.resolve()
+    path = (base / source).resolve()
+    if source.startswith(("/", "\\")) or "://" in source or not path.is_relative_to(base):
+        raise SSPError(f"{where}: source {source!r} must be a path inside the archive")
+    if not path.is_file():
+        raise SSPError(f"{where}: source {source!r}: no such FMU in the archive")
+    comp = Component(name, path)
+    for conn in node.findall("ssd:Connectors/ssd:Connector", NS):
+        comp.connectors[_required(conn, "name", f"{where}: ssd:Connector")] = conn.get("kind", "")
+    for i, binding in enumerate(node.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS)):
+        at = f"{where}: ssd:ParameterBinding #{i + 1}"
+        if binding.get("source"):
+            sets = [_ssv_file(base, binding.get("source"), at)]
+        else:
+            sets = binding.findall("ssd:ParameterValues/ssv:ParameterSet", NS)
+        for parameter_set in sets:
+            comp.parameters.update(_parameter_set(parameter_set, at))
+    return comp
+
+
+def _ssv_file(base: Path, source: str, where: str) -> ET.Element:
+    path = (base / source).resolve()
+    if not path.is_relative_to(base) or not path.is_file():
+        raise SSPError(f"{where}: source {source!r}: no such .ssv file in the archive")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise SSPError(f"{source}: malformed XML ({exc})") from None
+    if root.tag != _q("ssv:ParameterSet"):
+        raise SSPError(f"{source}: root element is not ssv:ParameterSet")
+    return root
+
+
+def _parameter_set(node: ET.Element, where: str) -> dict[str, Any]:
+    values = {}
+    for p in node.findall("ssv:Parameters/ssv:Parameter", NS):
+        name = _required(p, "name", f"{where}: ssv:Parameter")
+        typed = [(t, p.find(f"ssv:{t}", NS)) for t in ("Real", "Integer", "Boolean", "String")]
+        typed = [(t, x) for t, x in typed if x is not None]
+        if not typed:
+            raise SSPError(f"{where}: ssv:Parameter {name!r} has no ssv:Real/Integer/String value")
+        kind, value = typed[0]
+        text = _required(value, "value", f"{where}: ssv:Parameter {name!r}: ssv:{kind}")
+        try:
+            values[name] = {"Real": float, "Integer": int, "String": str,
+                            "Boolean": lambda s: s.strip().lower() in ("true", "1")}[kind](text)
+        except ValueError:
+            raise SSPError(f"{where}: ssv:Parameter {name!r}: {text!r} is not a {kind}") from None
+    return values
+
+
+def _experiment(root: ET.Element, label: str) -> tuple[float | None, float | None, dict]:
+    experiment = root.find("ssd:DefaultExperiment", NS)
+    if experiment is None:
+        return None, None, {}
+    stop = _number(experiment.get("stopTime"), f"{label}: ssd:DefaultExperiment@stopTime")
+    step, settings = None, {}
+    for note in experiment.findall("ssd:Annotations/ssc:Annotation", NS):
+        if note.get("type") == OSP_ANNOTATION:
+            fixed = note.find("osp:Algorithm/osp:FixedStepAlgorithm", NS)
+            if fixed is not None:
+                step = _number(fixed.get("baseStepSize"),
+                               f"{label}: osp:FixedStepAlgorithm@baseStepSize")
+        elif note.get("type") == OUR_ANNOTATION:
+            ours = note.find("ssps:Simulation", NS)
+            settings = dict(ours.attrib) if ours is not None else {}
+    return step, stop, settings
+
+
+def _number(text: str | None, where: str) -> float | None:
+    if text is None:
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        raise SSPError(f"{where} = {text!r}: not a number") from None
+    if not (math.isfinite(value) and value >= 0):
+        raise SSPError(f"{where} = {text!r}: must be a finite number >= 0")
+    return value
+
+
+# ---------------------------------------------------------------- run
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """The settings of an SSP run: from our annotation, libcosim's step, then ``--set``."""
+
+    algorithm: str
+    extrapolation: str
+    tolerance: float
+    max_iterations: int
+    step: float          # [s]
+    stop_time: float     # [s]
+
+    @property
+    def steps(self) -> int:
+        return round(self.stop_time / self.step)
+
+
+def run_settings(description: Description, overrides: Iterable[str], can_rollback: bool,
+                 label: str) -> RunSettings:
+    """Resolve the run's settings. Without our annotation the algorithm is ``iterative`` when
+    every FMU can roll back, else ``jacobi``; the step defaults to the scenario default."""
+    defaults = {k: load_defaults()[k] for k in RUN_KEYS}
+    values = dict(defaults)
+    values["simulation.algorithm"] = "iterative" if can_rollback else "jacobi"
+    for key, text in description.settings.items():
+        dotted = f"simulation.{key}"
+        if dotted in RUN_KEYS:
+            values[dotted] = check(dotted, _typed(text, defaults[dotted]), f"{label}: ")
+    if description.step is not None:
+        values["simulation.step"] = check("simulation.step", description.step, f"{label}: ")
+    stop = description.stop_time
+    for text in overrides:
+        key, value = parse_override(text)
+        if key == STOP_KEY:
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+                raise SSPError(f"--set {key} = {value!r}: expected a number of seconds > 0")
+            stop = float(value)
+        elif key in RUN_KEYS:
+            values[key] = check(key, value, "--set ")
+        else:
+            raise SSPError(f"--set {key}: not a setting of an SSP run (one of "
+                           f"{', '.join(RUN_KEYS + (STOP_KEY,))})")
+    if not stop:
+        raise SSPError(f"{label}: no ssd:DefaultExperiment@stopTime: give --set {STOP_KEY}=SECONDS")
+    step = values["simulation.step"]
+    if abs(stop / step - round(stop / step)) > 1e-9 * max(1.0, stop / step) or stop < step:
+        raise SSPError(f"{label}: stop time {stop!r} s is not a whole number of steps of "
+                       f"{step!r} s")
+    if values["simulation.algorithm"] == "iterative" and not can_rollback:
+        raise SSPError(f"{label}: the iterative algorithm needs FMUs with canGetAndSetFMUstate; "
+                       "use --set simulation.algorithm=jacobi")
+    return RunSettings(values["simulation.algorithm"], values["simulation.extrapolation"],
+                       values["simulation.tolerance"], values["simulation.max_iterations"],
+                       step, stop)
+
+
+def load_defaults() -> dict[str, Any]:
+    """The scenario schema's defaults of the run keys."""
+    from orchestrator.scenario import SCHEMA
+
+    return {k: SCHEMA[k].default for k in RUN_KEYS}
+
+
+def _typed(text: str, like: Any) -> Any:
+    return type(like)(text) if not isinstance(like, str) else text
+
+
+@dataclass
+class Prepared:
+    """An extracted, parsed and checked SSP archive, ready to run (``close`` when done)."""
+
+    path: Path
+    folder: tempfile.TemporaryDirectory
+    description: Description
+    system: Any              # System
+    settings: RunSettings
+
+    def close(self) -> None:
+        for slave in self.system.slaves.values():
+            slave.terminate()
+        self.folder.cleanup()
+
+
+def prepare(archive: str | Path, overrides: Iterable[str] = ()) -> Prepared:
+    """Extract, parse and check ``archive``; SSPError naming the problem (nothing kept)."""
+    from orchestrator.slaves import FMUSlave, SlaveError
+    from orchestrator.system import System, SystemError
+
+    archive = Path(archive)
+    if not archive.is_file():
+        raise SSPError(f"{archive}: no such SSP archive")
+    folder = tempfile.TemporaryDirectory(prefix="ssps_ssp_")
+    slaves: dict = {}
+    try:
+        extract(archive, Path(folder.name))
+        ssd = Path(folder.name) / SSD_NAME
+        if not ssd.is_file():
+            raise SSPError(f"{archive}: no {SSD_NAME} at the top of the archive")
+        description = parse(ssd)
+        label = f"{archive}: {SSD_NAME}"
+        for comp in description.components:
+            try:
+                slaves[comp.name] = FMUSlave(comp.source, comp.name)
+            except SlaveError as exc:
+                raise SSPError(f"{label}: ssd:Component {comp.name!r}: {exc}") from None
+            except Exception as exc:     # fmpy: not a zip, no modelDescription.xml, …
+                raise SSPError(f"{label}: ssd:Component {comp.name!r}: source is not a "
+                               f"usable FMU ({type(exc).__name__}: {exc})") from None
+            _check_connectors(comp, slaves[comp.name], label)
+        system = System(slaves, description.connections,
+                        {c.name: c.parameters for c in description.components if c.parameters})
+        try:
+            system.check()
+        except SystemError as exc:
+            raise SSPError(f"{label}: {exc}") from None
+        settings = run_settings(description, overrides,
+                                all(s.can_rollback for s in slaves.values()), label)
+        return Prepared(archive, folder, description, system, settings)
+    except BaseException:
+        for slave in slaves.values():
+            slave.terminate()
+        folder.cleanup()
+        raise
+
+
+def _check_connectors(comp: Component, slave, label: str) -> None:
+    ports = slave.ports()
+    for name, kind in comp.connectors.items():
+        if name not in ports:
+            raise SSPError(f"{label}: ssd:Component {comp.name!r}: ssd:Connector {name!r} is "
+                           "not a variable of its FMU")
+        if kind in ("input", "output", "parameter") and ports[name].causality != kind:
+            raise SSPError(f"{label}: ssd:Component {comp.name!r}: ssd:Connector {name!r} has "
+                           f"kind {kind!r}, the FMU says {ports[name].causality!r}")
+
+
+@dataclass
+class SSPRun:
+    """What an SSP run produced: times [s], records by ``"slave.output"``, the master's result."""
+
+    times: np.ndarray
+    records: dict[str, np.ndarray]
+    result: Any                # algorithms.RunResult
+    settings: RunSettings
+
+
+def execute(prepared: Prepared, on_step=None, master_class=None) -> SSPRun:
+    """Run a prepared archive with our master (or ``master_class``, a ``Master`` subclass);
+    the slaves are terminated at the end."""
+    from orchestrator.algorithms import GaussSeidel, IterativeGaussSeidel, Jacobi, Master
+    from orchestrator.observers import Recorder
+
+    s, system = prepared.settings, prepared.system
+    order = list(system.slaves)
+    algorithm = {"jacobi": lambda: Jacobi(s.extrapolation),
+                 "gauss-seidel": lambda: GaussSeidel(order, s.extrapolation),
+                 "iterative": lambda: IterativeGaussSeidel(order, s.tolerance, s.max_iterations)
+                 }[s.algorithm]()
+    # every scalar output; array elements ("w[3,4]") are left out: reading ~1000 of them per
+    # step made a run 20x slower
+    recorder = Recorder([f"{name}.{port.name}" for name, slave in system.slaves.items()
+                         for port in slave.ports().values()
+                         if port.causality == "output" and "[" not in port.name])
+    result = (master_class or Master)(system, algorithm, s.step, 0.0, [recorder]).run(s.stop_time, on_step)
+    return SSPRun(result.times, result.records, result, s)
+
+
+def run(archive: str | Path, overrides: Iterable[str] = ()) -> SSPRun:
+    """Run the SSP ``archive`` through our orchestrator (Python API); SSPError on bad input."""
+    prepared = prepare(archive, overrides)
+    try:
+        return execute(prepared)
+    finally:
+        prepared.folder.cleanup()
+
+
+def summary(archive: Path, outcome: SSPRun) -> dict[str, Any]:
+    """The summary.json of an SSP run: the ``simulate`` keys that the recorded variables allow."""
+    r, res, s = outcome.records, outcome.result, outcome.settings
+    out: dict[str, Any] = {"steps": res.steps, "step_s": s.step, "algorithm": s.algorithm,
+                           "solver": "cosim", "wall_time_s": res.wall_time_s,
+                           "max_interface_residual": res.max_interface_residual,
+                           "mean_iterations": float(np.mean(res.iterations))
+                           if res.iterations.size else 0.0, "complete": res.complete}
+    if all(f"Attitude.{a}" in r for a in ("roll", "pitch", "yaw")):
+        out["max_abs_rad"] = {a: float(np.max(np.abs(r[f"Attitude.{a}"])))
+                              for a in ("roll", "pitch", "yaw")}
+    if "Environment.orbit_rate" in r and r["Environment.orbit_rate"][0] > 0:
+        out["orbits"] = res.steps * s.step * float(r["Environment.orbit_rate"][0]) / (2 * math.pi)
+    if "Attitude.energy" in r and "Structure.energy" in r:
+        energy = r["Attitude.energy"] + r["Structure.energy"]
+        scale = np.max(np.abs(energy)) if energy.size else 0.0
+        out["energy_drift_rel"] = float(np.max(np.abs(energy - energy[0])) / scale) \
+            if scale else 0.0
+    if "Structure.slack_count" in r:
+        out["max_slack_count"] = int(np.max(r["Structure.slack_count"]))
+    if "Structure.max_tension" in r:
+        out["max_tension_N"] = float(np.max(r["Structure.max_tension"]))
+    if res.error is not None:
+        out["error"] = {"slave": res.error.slave, "time_s": res.error.time,
+                        "message": res.error.message}
+    return {"ssp": {"file": str(archive)}, "simulate": out}
+
+
+def write(outcome: SSPRun, out_dir: Path, summary_data: dict) -> None:
+    """timeseries.csv (every recorded Real or Integer output by time; names with commas are quoted,
+    as CSV does) and summary.json."""
+    names = sorted(k for k, v in outcome.records.items() if v.dtype.kind in "fiub")
+    table = np.column_stack([outcome.times] + [outcome.records[k].astype(float) for k in names])
+    with open(out_dir / "timeseries.csv", "w", newline="", encoding="utf-8") as f:
+        writer = csv.writer(f)
+        writer.writerow(["time_s"] + names)
+        writer.writerows([repr(float(x)) for x in row] for row in table)
+    (out_dir / "summary.json").write_text(json.dumps(summary_data, indent=2) + "\n",
+                                          encoding="utf-8")
+
+
+def export_command(scenario_path: Path, out: Path, overrides: list[str]) -> int:
+    """``ssps export-ssp``: 0, or SSPError/ScenarioError for the caller (exit 2)."""
+    path = export(load(scenario_path, overrides), out)
+    print(f"ssps: wrote {path}")
+    return 0
+
+
+def run_command(archive: Path, out: Path | None, overrides: list[str]) -> int:
+    """``ssps run NAME.ssp``: 0 done, 1 a slave failed, 130 interrupted; bad input raises."""
+    from orchestrator.run import results_folder
+
+    prepared = prepare(archive, overrides)
+    try:
+        folder = results_folder(out or Path("results") / archive.stem)
+    except BaseException:
+        prepared.close()
+        raise
+    for name in ("timeseries.csv", "summary.json"):
+        (folder / name).unlink(missing_ok=True)
+    started = time.perf_counter()
+    try:
+        outcome = execute(prepared)
+    finally:
+        prepared.folder.cleanup()
+    data = summary(archive, outcome)
+    write(outcome, folder, data)
+    if outcome.result.error is not None:
+        print(f"ssps: {archive}: {outcome.result.error}", file=sys.stderr)
+        return 1
+    if not outcome.result.complete:
+        print(f"ssps: {archive}: interrupted; what was computed is in {folder}",
+              file=sys.stderr)
+        return 130
+    print(f"ssps: {archive}: {outcome.result.steps} steps in "
+          f"{time.perf_counter() - started:.1f} s; results in {folder}")
+    return 0

@@ -1,4 +1,5 @@
-"""Build the Structure, Environment and Attitude FMUs: ``python -m fmus.build [--out DIR]``.
+"""Build the Structure, Environment and Attitude FMUs and the AttitudeQuaternion variant (which
+can replace Attitude): ``python -m fmus.build [--out DIR]``.
 
 Each FMU is built by pythonfmu from its script (``fmus/<name>_fmu.py``) with FMU state
 (get/set and serialisation) enabled, bundling the ``components`` package and the facade as
@@ -20,14 +21,21 @@ from fmus.model_description import patch_fmu
 FMUS_DIR = Path(__file__).resolve().parent
 REPO = FMUS_DIR.parent
 COMPONENTS_DIR = REPO / "components"
-NAMES = ("Structure", "Environment", "Attitude")
+NAMES = ("Structure", "Environment", "Attitude", "AttitudeQuaternion")
+# FMU script modules whose name is not ``<name>_fmu`` (a variant of the slave it can replace)
+SCRIPTS = {"AttitudeQuaternion": "attitude_quaternion_fmu"}
 # facade modules bundled as the package ``fmus`` inside each FMU's resources/
 FACADE_FILES = ("__init__.py", "facade.py")
 
 
 def script_of(name: str) -> Path:
     """The pythonfmu script of the FMU ``name``."""
-    return FMUS_DIR / f"{name.lower()}_fmu.py"
+    return FMUS_DIR / f"{_module_of(name)}.py"
+
+
+def _module_of(name: str) -> str:
+    """The module name of the FMU script of ``name`` inside the package ``fmus``."""
+    return SCRIPTS.get(name, f"{name.lower()}_fmu")
 
 
 def sources_of(name: str) -> list[Path]:
@@ -45,7 +53,7 @@ def is_up_to_date(fmu: Path, sources: list[Path]) -> bool:
 def _model_class(name: str):
     if str(REPO) not in sys.path:
         sys.path.insert(0, str(REPO))
-    module = __import__(f"fmus.{name.lower()}_fmu", fromlist=[name])
+    module = __import__(f"fmus.{_module_of(name)}", fromlist=[name])
     return getattr(module, name)
 
 
@@ -68,7 +76,7 @@ def build_fmu(name: str, out_dir: Path) -> Path:
 
 
 def build_fmus(out_dir: str | Path = FMUS_DIR / "dist") -> dict[str, Path]:
-    """Build the three FMUs into ``out_dir``; return {model name: FMU path}."""
+    """Build every FMU of ``NAMES`` into ``out_dir``; return {model name: FMU path}."""
     out_dir = Path(out_dir).resolve()
     out_dir.mkdir(parents=True, exist_ok=True)
     return {name: build_fmu(name, out_dir) for name in NAMES}

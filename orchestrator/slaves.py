@@ -16,6 +16,7 @@ from __future__ import annotations
 import abc
 import itertools
 import shutil
+import weakref
 from ctypes import byref
 from pathlib import Path
 from typing import Any, Iterable
@@ -235,10 +236,16 @@ class FMUSlave(Slave):
         self._pending_inputs: dict[str, Any] = {}
         self._initialized = False
         self._time: float | None = None
+        _INSTANCES[name] = self
         self._call(self.fmu.instantiate, loggingOn=True, callbacks=self._callbacks)
 
     def _log_message(self, environment, instance_name, status, category, message) -> None:
-        self.log.append((status, message.decode(errors="replace")))
+        # pythonfmu FMUs share one interpreter and may call the logger registered by another
+        # instance (seen: the Attitude's error arrived at the Structure's callback), so route
+        # by the instance name the message carries
+        name = instance_name.decode(errors="replace") if instance_name else self.name
+        target = _INSTANCES.get(name, self)
+        target.log.append((status, message.decode(errors="replace")))
 
     def _call(self, function, *args, **kwargs):
         """Call an FMI function; a failure status or a logged error raises SlaveError."""
@@ -347,6 +354,9 @@ class FMUSlave(Slave):
         finally:
             self.fmu.freeInstance()
             shutil.rmtree(self._unzipped, ignore_errors=True)
+
+
+_INSTANCES: "weakref.WeakValueDictionary[str, FMUSlave]" = weakref.WeakValueDictionary()
 
 
 def _port_of(variable) -> Port:

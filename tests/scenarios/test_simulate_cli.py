@@ -73,6 +73,7 @@ def test_a_slave_failing_mid_run_keeps_the_results_and_says_where(scenario, tmp_
     assert run["complete"] is False and 0 < run["steps"] < 23
     assert run["error"]["slave"] in ("Environment", "Attitude", "Structure")
     assert run["error"]["time_s"] == pytest.approx(5.0 * run["steps"])
+    assert "doStep at t" in run["error"]["message"], "the FMU's own log says why"
     rows = (out / "timeseries.csv").read_text().splitlines()
     assert len(rows) == run["steps"] + 2, "header, t0 and every completed step"
 

@@ -32,6 +32,20 @@ def state_from_euler_rates(euler, euler_rates, orbit_rate: float) -> np.ndarray:
     return np.concatenate((euler, omega))
 
 
+def euler_equation(wx: float, wy: float, wz: float, c3, inertia_diag, orbit_rate: float,
+                   torque_B) -> tuple[float, float, float]:
+    """ω̇_BI [rad/s²] from Euler's equation J ω̇ = 3n² c3 × J c3 + τ − ω × J ω, principal J.
+
+    ω = (wx, wy, wz) [rad/s] inertial body rate, c3 nadir in B, ``inertia_diag`` [kg m²],
+    τ [N m] in B. On scalars: it is the inner loop of both attitude integrators.
+    """
+    jx, jy, jz = inertia_diag
+    g = 3.0 * orbit_rate * orbit_rate
+    return ((g * (jz - jy) * c3[1] * c3[2] + torque_B[0] - (jz - jy) * wy * wz) / jx,
+            (g * (jx - jz) * c3[2] * c3[0] + torque_B[1] - (jx - jz) * wz * wx) / jy,
+            (g * (jy - jx) * c3[0] * c3[1] + torque_B[2] - (jy - jx) * wx * wy) / jz)
+
+
 def euler_angle_accelerations(euler, euler_rates, inertia: np.ndarray, orbit_rate: float,
                               torque_B) -> np.ndarray:
     """θ̈ = F(θ, θ̇, τ) [rad/s²]: Euler's equation as a second-order ODE in 3-2-1 angles.
@@ -55,15 +69,12 @@ def euler_angle_accelerations(euler, euler_rates, inertia: np.ndarray, orbit_rat
     n = orbit_rate
     ox, oy, oz = -n * c2[0], -n * c2[1], -n * c2[2]
     wx, wy, wz = bx + ox, by + oy, bz + oz
-    g = 3.0 * n * n
-    tx = g * (jz - jy) * c3[1] * c3[2] + torque_B[0] - (jz - jy) * wy * wz
-    ty = g * (jx - jz) * c3[2] * c3[0] + torque_B[1] - (jx - jz) * wz * wx
-    tz = g * (jy - jx) * c3[0] * c3[1] + torque_B[2] - (jy - jx) * wx * wy
+    dwx, dwy, dwz = euler_equation(wx, wy, wz, c3, (jx, jy, jz), n, torque_B)
     # ω̇_BO − Ė θ̇
-    rx = tx / jx + (by * oz - bz * oy) + dyaw * cp * dpitch
-    ry = (ty / jy + (bz * ox - bx * oz) + dpitch * sr * droll
+    rx = dwx + (by * oz - bz * oy) + dyaw * cp * dpitch
+    ry = (dwy + (bz * ox - bx * oz) + dpitch * sr * droll
           - dyaw * (cr * cp * droll - sr * sp * dpitch))
-    rz = (tz / jz + (bx * oy - by * ox) + dpitch * cr * droll
+    rz = (dwz + (bx * oy - by * ox) + dpitch * cr * droll
           + dyaw * (sr * cp * droll + cr * sp * dpitch))
     if abs(cp) < SINGULAR_COS_PITCH:
         raise ValueError(f"pitch = {pitch!r} rad: 3-2-1 Euler angles are singular at ±π/2")

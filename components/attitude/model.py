@@ -82,12 +82,16 @@ class Attitude(PortedComponent):
         self._check_initialized()
         return state_from_euler_rates(self.theta[0], self.theta[1], self._orbit_rate())
 
-    def step(self, t: float, h: float) -> None:
+    def _check_step(self, t: float, h: float) -> None:
+        """A step must start where the state is and have a finite h > 0 [s]."""
         self._check_initialized()
         if abs(t - self.time) > _TIME_TOLERANCE * max(1.0, abs(t)):
             raise ValueError(f"step from t = {t!r} s, but the state is at {self.time!r} s")
         if not (math.isfinite(h) and h > 0.0):
             raise ValueError(f"step size h = {h!r} s: must be finite and > 0")
+
+    def step(self, t: float, h: float) -> None:
+        self._check_step(t, h)
         substeps = max(1, math.ceil(h / self.parameters["max_substep"] - 1e-12))
         theta, rate, acc = self.theta
         for _ in range(substeps):

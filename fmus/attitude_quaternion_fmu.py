@@ -1,0 +1,13 @@
+"""FMU script of the AttitudeQuaternion variant (unique module name: pythonfmu FMUs share
+sys.modules). Its model identifier is ``AttitudeQuaternion``; a system instantiates it under
+its own slave name (``Attitude``), so it replaces the default Attitude FMU port for port."""
+from components.attitude.quaternion import AttitudeQuaternion as AttitudeQuaternionModel
+from fmus.facade import ComponentSlave, offset_wrapper_decref
+
+offset_wrapper_decref(globals())
+
+
+class AttitudeQuaternion(ComponentSlave):
+    """FMI 2.0 co-simulation FMU of ``components.attitude.quaternion.AttitudeQuaternion``."""
+
+    component = AttitudeQuaternionModel

@@ -6,6 +6,9 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 
 VENV=.venv
+# Our solves are many small BLAS calls; OpenBLAS threads only contend for the two cores
+# (a 1e4 dot product took 4 ms threaded against 3 µs on one thread on this machine).
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 MAIN_SCENARIO=scenarios/paper/fig19b_dynamics_leo_thermal.toml
 
 find_python() {

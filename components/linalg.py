@@ -8,6 +8,7 @@ is, so S itself may be singular.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Callable
 
 import numpy as np
@@ -57,10 +58,11 @@ class RankOneUpdated:
         solve = banded.solver() if banded is not None else None
         if solve is not None:
             return with_rank_one(solve, self.coef, self.u)
+        lu = self._symmetric_lu
+        if lu is None:                # no stable symmetric LDLᵀ: partial-pivoting LU, COLAMD
+            lu = spla.splu(self._factor_matrix())
         if self.coef == 0.0:
-            lu = spla.splu(sp.csc_matrix(self.sparse))
             return lu.solve
-        lu = spla.splu(self.bordered())
         n = self.shape[0]
 
         def solve(b: np.ndarray) -> np.ndarray:
@@ -75,18 +77,34 @@ class RankOneUpdated:
         SuperLU with symmetric ordering and no row pivoting is an LDLᵀ; its U diagonal holds D.
         The border adds exactly one negative pivot (−1/c) when c > 0, one positive when c < 0.
         """
-        mat = self.bordered() if self.coef != 0.0 else sp.csc_matrix(self.sparse)
+        lu = self._symmetric_lu
+        if lu is not None:
+            negatives = int(np.sum(lu.U.diagonal() < 0.0))
+        else:                         # exactly singular pivot: fall back to the dense route
+            negatives = int(np.sum(np.linalg.eigvalsh(self._factor_matrix().toarray()) < 0.0))
+        return negatives - (1 if self.coef > 0.0 else 0)
+
+    def _factor_matrix(self) -> sp.csc_matrix:
+        return self.bordered() if self.coef != 0.0 else sp.csc_matrix(self.sparse)
+
+    @cached_property
+    def _symmetric_lu(self):
+        """One symmetric-mode SuperLU (minimum degree on AᵀA + A, diagonal pivots) of the
+        bordered matrix, shared by ``negative_eigenvalue_count`` and ``factorize``; None if it
+        hits a zero pivot, pivots off the diagonal or solves inaccurately. On the panel meshes
+        its fill is 3–4 × smaller than COLAMD with partial pivoting, whose column order is
+        spoiled by the dense attitude and border rows (benchmarks/bench_scale.py)."""
+        mat = self._factor_matrix()
         try:
             lu = spla.splu(mat, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                            options={"SymmetricMode": True})
-            symmetric = np.array_equal(lu.perm_r, lu.perm_c)
-        except RuntimeError:          # exactly singular pivot: fall back to the dense route
-            symmetric = False
-        if symmetric:
-            negatives = int(np.sum(lu.U.diagonal() < 0.0))
-        else:
-            negatives = int(np.sum(np.linalg.eigvalsh(mat.toarray()) < 0.0))
-        return negatives - (1 if self.coef > 0.0 else 0)
+        except RuntimeError:
+            return None
+        if not np.array_equal(lu.perm_r, lu.perm_c):
+            return None
+        b = np.random.default_rng(0).standard_normal(mat.shape[0])
+        residual = np.linalg.norm(mat @ lu.solve(b) - b) / np.linalg.norm(b)
+        return lu if np.isfinite(residual) and residual < 1e-8 else None
 
 
 _BANDED_LIMIT = 0.15   # banded only if the half-bandwidth is below this fraction of n

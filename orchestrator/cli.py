@@ -102,8 +102,9 @@ def _parser() -> argparse.ArgumentParser:
     reproduce.set_defaults(command=_reproduce)
     fmus = commands.add_parser("fmus", help="FMI 2.0 co-simulation FMUs of the components")
     fmus_commands = fmus.add_subparsers(required=True, metavar="ACTION")
-    build = fmus_commands.add_parser("build", help="build Structure, Environment and Attitude "
-                                     ".fmu (skipped when newer than the sources)")
+    build = fmus_commands.add_parser("build", help="build Structure, Environment, Attitude and "
+                                     "AttitudeQuaternion .fmu (skipped when newer than the "
+                                     "sources)")
     build.add_argument("--out", type=Path, help="folder (default fmus/dist)")
     build.set_defaults(command=_fmus_build)
     export = commands.add_parser("export-ssp", help="write a simulate scenario as an SSP 1.0 "

@@ -8,6 +8,7 @@ import traceback
 from pathlib import Path
 from typing import Any
 
+from orchestrator.convergence import convergence_section
 from orchestrator.labels import NAMED, labelled_frequencies
 from orchestrator.published import PUBLISHED, TABLE1, Published
 from orchestrator.run import execute, results_folder
@@ -60,7 +61,9 @@ def reproduce(out_dir: str | Path, overrides: list[str] = ()) -> bool:
             traceback.print_exc()
             summaries[scenario.name] = {"error": f"{type(exc).__name__}: {exc}"}
     path = out / "report.md"
-    path.write_text(render(scenarios, summaries, out), encoding="utf-8")
+    print("ssps reproduce: mesh convergence", file=sys.stderr, flush=True)
+    report = render(scenarios, summaries, out) + "\n".join(convergence_section()) + "\n"
+    path.write_text(report, encoding="utf-8")
     print(f"ssps reproduce: report in {path}", file=sys.stderr)
     return all("error" not in s for s in summaries.values())
 

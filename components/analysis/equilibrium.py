@@ -115,7 +115,7 @@ def solve_equilibrium(model: FloatingFrameModel, delta_T: float = 0.0,
 
     x, taut = np.zeros(free.size), all_taut
     for iteration in range(1, max_iterations + 1):
-        stiff = model.stiffness(taut).restrict(free)
+        stiff = stiff_all if taut is all_taut else model.stiffness(taut).restrict(free)
         x_new = stiff.factorize()(f[free])
         taut_new = model.tether_w(full(x_new)) < 0.0
         if np.array_equal(taut_new, taut):

@@ -143,8 +143,9 @@ def test_console_entry_exits_with_status(small):
     assert "orbit.altitude = -1.0" in result.stderr, result.stderr
 
 
-def test_fmus_build_writes_the_three_fmus(tmp_path, capsys):
+def test_fmus_build_writes_the_fmus(tmp_path, capsys):
     assert main(["fmus", "build", "--out", str(tmp_path)]) == 0
     built = sorted(p.name for p in tmp_path.glob("*.fmu"))
-    assert built == ["Attitude.fmu", "Environment.fmu", "Structure.fmu"], built
+    assert built == ["Attitude.fmu", "AttitudeQuaternion.fmu", "Environment.fmu",
+                     "Structure.fmu"], built
     assert "Structure:" in capsys.readouterr().out

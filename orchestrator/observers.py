@@ -53,6 +53,7 @@ class Recorder(Observer):
         self.variables = None if variables is None else list(variables)
         self.times: list[float] = []
         self.values: dict[str, list[Any]] = {}
+        self._series: list[list[Any]] = []
         self._pairs: list[tuple[str, str]] = []
 
     def start(self, system: System) -> list[tuple[str, str]]:
@@ -62,11 +63,12 @@ class Recorder(Observer):
                          for port in slave.ports().values() if port.causality == "output"]
         self._pairs = _resolved(system, endpoints)
         self.values = {endpoint: [] for endpoint in endpoints}
+        self._series = list(self.values.values())
         return self._pairs
 
     def observe(self, t: float, outputs: dict[str, dict[str, Any]]) -> None:
         self.times.append(t)
-        for series, (slave, variable) in zip(self.values.values(), self._pairs):
+        for series, (slave, variable) in zip(self._series, self._pairs):
             series.append(outputs[slave][variable])
 
     def arrays(self) -> dict[str, np.ndarray]:

@@ -8,6 +8,7 @@ same observers. Ctrl-C or a slave failure stops the run; what was computed is ke
 """
 from __future__ import annotations
 
+import operator
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -86,6 +87,7 @@ class Fields(Observer):
         self.names = [f"{q}[{i},{j}]" for q in ("w", "tension")
                       for i in range(nx + 1) for j in range(ny + 1)]
         self.count, self.times, self.values = 0, [], []
+        self._pick = operator.itemgetter(*self.names)
 
     def start(self, system: System) -> list[tuple[str, str]]:
         for name in self.names:
@@ -95,7 +97,7 @@ class Fields(Observer):
     def observe(self, t: float, outputs: dict[str, dict[str, Any]]) -> None:
         if self.count % self.every == 0:
             self.times.append(t)
-            self.values.append([outputs["Structure"][n] for n in self.names])
+            self.values.append(self._pick(outputs["Structure"]))
         self.count += 1
 
     def arrays(self) -> dict[str, np.ndarray]:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from ..frames import SINGULAR_COS_PITCH, body_rate_from_euler321_rates, dcm_BO
 from ..newmark import correct, predict
@@ -32,6 +33,7 @@ def state_from_euler_rates(euler, euler_rates, orbit_rate: float) -> np.ndarray:
     return np.concatenate((euler, omega))
 
 
+@njit(cache=True)
 def euler_equation(wx: float, wy: float, wz: float, c3, inertia_diag, orbit_rate: float,
                    torque_B) -> tuple[float, float, float]:
     """ω̇_BI [rad/s²] from Euler's equation J ω̇ = 3n² c3 × J c3 + τ − ω × J ω, principal J.
@@ -52,11 +54,22 @@ def euler_angle_accelerations(euler, euler_rates, inertia: np.ndarray, orbit_rat
 
     ω_BO = E(θ) θ̇, ω_OI = −n c2, ω = ω_BO + ω_OI; J ω̇ = τ_gg + τ − ω × J ω;
     ω̇_BO = ω̇ + ω_BO × ω_OI (n constant); θ̈ = E⁻¹ (ω̇_BO − Ė θ̇). Principal axes (J diagonal).
-    Written on scalars: it is the inner loop of every attitude step.
+    ValueError at the 3-2-1 singularity |cos pitch| < 1e-6.
     """
+    acc = angle_accelerations(np.asarray(euler, dtype=float),
+                              np.asarray(euler_rates, dtype=float), inertia[0, 0], inertia[1, 1],
+                              inertia[2, 2], float(orbit_rate), np.asarray(torque_B, dtype=float))
+    if np.isnan(acc[0]):
+        raise ValueError(f"pitch = {euler[1]!r} rad: 3-2-1 Euler angles are singular at ±π/2")
+    return acc
+
+
+@njit(cache=True)
+def angle_accelerations(euler, euler_rates, jx, jy, jz, orbit_rate, torque_B):
+    """``euler_angle_accelerations`` compiled, on scalars (the inner loop of every attitude
+    step); NaN at the 3-2-1 singularity."""
     roll, pitch, yaw = euler
     droll, dpitch, dyaw = euler_rates
-    jx, jy, jz = inertia[0, 0], inertia[1, 1], inertia[2, 2]
     sr, cr, sp, cp = math.sin(roll), math.cos(roll), math.sin(pitch), math.cos(pitch)
     sy, cy = math.sin(yaw), math.cos(yaw)
     # columns 2 and 3 of [BO] = R1(roll) R2(pitch) R3(yaw)
@@ -77,7 +90,7 @@ def euler_angle_accelerations(euler, euler_rates, inertia: np.ndarray, orbit_rat
     rz = (dwz + (bx * oy - by * ox) + dpitch * cr * droll
           + dyaw * (sr * cp * droll + cr * sp * dpitch))
     if abs(cp) < SINGULAR_COS_PITCH:
-        raise ValueError(f"pitch = {pitch!r} rad: 3-2-1 Euler angles are singular at ±π/2")
+        return np.full(3, np.nan)
     ddyaw = (ry * sr + rz * cr) / cp
     return np.array([rx + ddyaw * sp, ry * cr - rz * sr, ddyaw])
 
@@ -87,6 +100,7 @@ _TOLERANCE = 1e-13            # relative change of θ̈ that ends an implicit it
 _FLOOR = 1e-10                # below this, a change that stops shrinking is round-off
 
 
+@njit(cache=True)
 def converged(change: float, last: float, scale: float) -> bool:
     """End of an implicit iteration on θ̈: the change is below 1e-13 of ``scale`` [rad/s²],
     or it no longer shrinks while below 1e-10 of it (the round-off floor of F)."""
@@ -100,23 +114,46 @@ def newmark_step(euler, rates, accelerations, dt: float, inertia: np.ndarray, or
 
     Solved by fixed-point iteration on θ̈, which contracts by about γ n dt + β (ω dt)² (≈ 3e-3
     at 5 s); it ends when the change is below 1e-13 of θ̈, or has stopped shrinking at the
-    round-off floor; a step too long to contract raises ValueError.
+    round-off floor; a step too long to contract raises ValueError, and so does the 3-2-1
+    singularity.
     """
+    theta, rate, acc, status = _newmark_step(
+        np.asarray(euler, dtype=float), np.asarray(rates, dtype=float),
+        np.asarray(accelerations, dtype=float), float(dt), inertia[0, 0], inertia[1, 1],
+        inertia[2, 2], float(orbit_rate), np.asarray(torque_B, dtype=float))
+    if status == SINGULAR:
+        raise ValueError("attitude step reaches pitch = ±π/2, where 3-2-1 Euler angles are "
+                         "singular")
+    if status == DIVERGED:
+        raise ValueError(f"attitude step dt = {dt!r} s too long: the implicit iteration does "
+                         f"not converge (use a smaller max_substep)")
+    return theta, rate, acc
+
+
+# status of a compiled attitude iteration
+CONVERGED, SINGULAR, DIVERGED = 0, 1, 2
+
+
+@njit(cache=True)
+def _newmark_step(euler, rates, accelerations, dt, jx, jy, jz, orbit_rate, torque_B):
+    """``newmark_step`` compiled; returns (θ, θ̇, θ̈, status)."""
     theta_p, rate_p = predict(euler, rates, accelerations, dt)
-    a = accelerations
+    a = accelerations.copy()
     scale = np.max(np.abs(a)) + orbit_rate ** 2 * 1e-12
     last = np.inf
     for _ in range(_FIXED_POINT_MAX):
-        a_new = euler_angle_accelerations(*correct(theta_p, rate_p, a, dt),
-                                          inertia, orbit_rate, torque_B)
+        theta, rate = correct(theta_p, rate_p, a, dt)
+        a_new = angle_accelerations(theta, rate, jx, jy, jz, orbit_rate, torque_B)
+        if np.isnan(a_new[0]):
+            return theta, rate, a, SINGULAR
         change = np.max(np.abs(a_new - a))
         a = a_new
         scale = max(scale, np.max(np.abs(a)))
         if converged(change, last, scale):
-            return (*correct(theta_p, rate_p, a, dt), a)
+            theta, rate = correct(theta_p, rate_p, a, dt)
+            return theta, rate, a, CONVERGED
         last = change
-    raise ValueError(f"attitude step dt = {dt!r} s too long: the implicit iteration does not "
-                     f"converge (use a smaller max_substep)")
+    return theta_p, rate_p, a, DIVERGED
 
 
 def jacobi_integral(x: np.ndarray, inertia: np.ndarray, orbit_rate: float) -> float:
@@ -130,3 +167,42 @@ def jacobi_integral(x: np.ndarray, inertia: np.ndarray, orbit_rate: float) -> fl
     n2 = orbit_rate ** 2
     return float(0.5 * omega_BO @ inertia @ omega_BO + 1.5 * n2 * c3 @ inertia @ c3
                  - 0.5 * n2 * c2 @ inertia @ c2)
+
+
+_NEWTON_MAX = 50
+
+
+@njit(cache=True)
+def coupled_attitude_acceleration(theta_p, rate_p, h, tau0, t_matrix, jx, jy, jz, n, start):
+    """θ̈ [rad/s²] at the end of a Newmark step of ``h`` [s] under a torque affine in it,
+    τ = τ₀ + T θ̈ [N m] (the panel's, in the monolithic solve): Newton on
+    R(a) = a − F(θ̃ + βh²a, θ̇̃ + γh a, τ₀ + T a) from the last θ̈ ``start``, with a
+    finite-difference Jacobian (R is affine but for F's weak nonlinearity); (θ̈, status)."""
+    a = start.copy()
+    theta, rate = correct(theta_p, rate_p, a, h)
+    f = angle_accelerations(theta, rate, jx, jy, jz, n, tau0 + t_matrix @ a)
+    if np.isnan(f[0]):
+        return a, SINGULAR
+    r = a - f
+    scale = max(np.max(np.abs(a)), np.max(np.abs(r)), n * n * 1e-9)
+    jac = np.empty((3, 3))
+    for i in range(3):
+        a_i = a.copy()
+        a_i[i] += 1e-6 * scale
+        theta, rate = correct(theta_p, rate_p, a_i, h)
+        r_i = a_i - angle_accelerations(theta, rate, jx, jy, jz, n, tau0 + t_matrix @ a_i)
+        jac[:, i] = (r_i - r) / (a_i[i] - a[i])
+    last = np.inf
+    for _ in range(_NEWTON_MAX):
+        delta = np.linalg.solve(jac, r)
+        a = a - delta
+        theta, rate = correct(theta_p, rate_p, a, h)
+        f = angle_accelerations(theta, rate, jx, jy, jz, n, tau0 + t_matrix @ a)
+        if np.isnan(f[0]):
+            return a, SINGULAR
+        r = a - f
+        change = np.max(np.abs(delta))
+        if converged(change, last, max(scale, np.max(np.abs(a)))):
+            return a, CONVERGED
+        last = change
+    return a, DIVERGED

@@ -1,6 +1,7 @@
 """Attitude component: rigid-body Euler angles relative to the orbital frame under a torque input."""
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -107,8 +108,8 @@ class Attitude(PortedComponent):
         out.update({f"{a}_rate": float(v) for a, v in zip(_AXES, rates)})
         out.update({f"{a}_acceleration": float(v) for a, v in zip(_AXES, accelerations)})
         n, x = self._orbit_rate(), self.x
-        rest = state_from_euler_rates(np.zeros(3), np.zeros(3), n)
-        out["energy"] = jacobi_integral(x, self.inertia, n) - jacobi_integral(rest, self.inertia, n)
+        out["energy"] = (jacobi_integral(x, self.inertia, n)
+                         - _rest_energy(n, *np.diag(self.inertia)))
         out.update({f"angular_momentum_{ax}": float(v)
                     for ax, v in zip("xyz", self.inertia @ x[3:])})
         return out
@@ -125,6 +126,13 @@ class Attitude(PortedComponent):
     def _check_initialized(self) -> None:
         if self.theta is None:
             raise RuntimeError("Attitude: call initialize(t0) before step or outputs")
+
+
+@functools.lru_cache(maxsize=8)
+def _rest_energy(orbit_rate: float, jx: float, jy: float, jz: float) -> float:
+    """Jacobi integral [J] of the aligned state at rest, the zero of the ``energy`` output."""
+    rest = state_from_euler_rates(np.zeros(3), np.zeros(3), orbit_rate)
+    return jacobi_integral(rest, np.diag([jx, jy, jz]), orbit_rate)
 
 
 def _check_inertia(moments: tuple[float, float, float]) -> None:

@@ -5,35 +5,37 @@
 Newmark average acceleration (``components.newmark``). Each step enforces the equation at its end,
 with the attitude inputs held at their end-of-step values, so a master that iterates the
 attitude to convergence reproduces the monolithic Newmark solution. The taut set is resolved
-inside each step (it must agree with the sign of w at the end of the step); factorisations are
-cached per taut set.
+inside each step (it must agree with the sign of w at the end of the step); a new taut set is
+solved by rank-one updates of the previous set's factor (``components.banded``), and that factor
+is part of the state, so that a restored state repeats a step bit for bit.
 """
 from __future__ import annotations
 
-from collections import OrderedDict
+import copy
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 
-from components.linalg import DiagonalFamily, RankOneUpdated
-from components.newmark import BETA, GAMMA, correct, predict
+from components.banded import band_form, band_rows
+from components.newmark import BETA, GAMMA
+from components.structure import newmark_kernel as kernel
 from components.structure.floating_frame import N_ATTITUDE, FloatingFrameModel
-
-_CACHE_SIZE = 256
-_MAX_SLACK_ITERATIONS = 30
 
 
 @dataclass
 class PanelState:
-    """δ [m, rad], δ̇ [m/s, rad/s], δ̈ [m/s², rad/s²] on the panel DOFs."""
+    """δ [m, rad], δ̇ [m/s, rad/s], δ̈ [m/s², rad/s²] on the panel DOFs; ``factor``, the
+    step matrix's factor state after the last step (h, U, slack mask, updates, P⁻¹[u; X]),
+    which the next step updates (None before the first)."""
 
     d: np.ndarray
     v: np.ndarray
     a: np.ndarray
+    factor: tuple | None = None
 
     def copy(self) -> "PanelState":
-        return PanelState(self.d.copy(), self.v.copy(), self.a.copy())
+        return PanelState(self.d.copy(), self.v.copy(), self.a.copy(), copy.deepcopy(self.factor))
 
 
 class PanelDynamics:
@@ -52,47 +54,41 @@ class PanelDynamics:
         self.tether_dofs = model.tether_dofs - N_ATTITUDE
         self.load_tidal = model.load(0.0)[p]
         self.load_per_kelvin = model.load(1.0)[p] - self.load_tidal
-        self._factors: OrderedDict[bytes, object] = OrderedDict()
-        self._bases: dict = {}      # h -> DiagonalFamily of the step matrix; 'mass' -> M̃
+        self._steps: dict[float, kernel.StepData] = {}
+        self._mass_solve = None
 
-    def _tether_k(self, taut: np.ndarray) -> np.ndarray:
-        return np.where(taut, self.model.tethers.stiffness, 0.0).ravel()
-
-    def _with_tethers(self, matrix_times_x: np.ndarray, taut, x, scale=1.0) -> np.ndarray:
-        matrix_times_x[self.tether_dofs] += scale * self._tether_k(taut) * x[self.tether_dofs]
-        return matrix_times_x
-
-    def damping_times(self, taut: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """C(taut) v = β (K_p + K_t) v [N]; slack tethers add no damping."""
-        return self.rayleigh_beta * self._with_tethers(self.model.K_p @ v, taut, v)
+    def internal_force(self, taut: np.ndarray, d: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """C(taut) v + K_δδ(taut) d [N, N m]."""
+        return kernel.internal_force(self._data(0.0), np.ravel(taut), d, v)
 
     def stiffness_times(self, taut: np.ndarray, d: np.ndarray) -> np.ndarray:
         """K_δδ(taut) d [N]."""
-        return self._with_tethers(self.stiff_free @ d, taut, d)
+        return self.internal_force(taut, d, np.zeros_like(d))
 
     def external_load(self, delta_T: float, theta, theta_dot, theta_ddot) -> np.ndarray:
         """f_δ(δT) − M_δθ θ̈ − G_δθ θ̇ − K_δθ θ [N, N m]."""
-        return (self.load_tidal + delta_T * self.load_per_kelvin
-                - self.mass_coupling @ theta_ddot - self.gyro_coupling @ theta_dot
-                - self.stiff_coupling @ theta)
+        return (self.load(delta_T) - self.mass_coupling @ theta_ddot
+                - self.gyro_coupling @ theta_dot - self.stiff_coupling @ theta)
 
     def coupling_torque(self, state: PanelState) -> np.ndarray:
-        """Generalised force of the panel on the angles, −(M_θδ δ̈ + G_θδ δ̇ + K_θδ δ) [N m].
-
-        M and K are symmetric and G skew, so M_θδ = M_δθᵀ, G_θδ = −G_δθᵀ, K_θδ = K_δθᵀ.
-        """
-        return -(self.mass_coupling.T @ state.a - self.gyro_coupling.T @ state.v
-                 + self.stiff_coupling.T @ state.d)
+        """Generalised force of the panel on the angles, −(M_θδ δ̈ + G_θδ δ̇ + K_θδ δ) [N m]."""
+        return kernel.coupling_torque(self._data(0.0), state.d, state.v, state.a)
 
     def energy(self, state: PanelState, theta, theta_dot, delta_T: float) -> float:
-        """The δ part of ½ ẋᵀMẋ + ½ xᵀKx − fᵀx [J]: ½ δ̇ᵀM̃δ̇ + θ̇ᵀM_θδ δ̇ + ½ δᵀK_δδ δ
-        + θᵀK_θδ δ − f_δᵀ δ; slack tethers store nothing (K_δδ of the current taut set)."""
-        d, v = state.d, state.v
-        taut = self.taut(d)
-        f = self.load_tidal + delta_T * self.load_per_kelvin
-        return float(0.5 * v @ (self.mass @ v) + theta_dot @ (self.mass_coupling.T @ v)
-                     + 0.5 * d @ self.stiffness_times(taut, d)
-                     + theta @ (self.stiff_coupling.T @ d) - f @ d)
+        """The δ part of the energy of Eq. (2) [J] (``newmark_kernel.panel_energy``)."""
+        return float(kernel.panel_energy(self._data(0.0), state.d, state.v,
+                                         np.asarray(theta, float), np.asarray(theta_dot, float),
+                                         self.load(delta_T)))
+
+    def outputs(self, state: PanelState, theta, theta_dot, delta_T: float) -> np.ndarray:
+        """The Structure's outputs of ``state``, flat (``newmark_kernel.panel_outputs``)."""
+        return kernel.panel_outputs(self._data(0.0), state.d, state.v, state.a,
+                                    np.asarray(theta, float), np.asarray(theta_dot, float),
+                                    self.load(delta_T))
+
+    def load(self, delta_T: float) -> np.ndarray:
+        """f_δ(δT) [N, N m]: the tidal and thermal load at the temperature difference δT [K]."""
+        return self.load_tidal + delta_T * self.load_per_kelvin
 
     def angular_momentum(self, state: PanelState) -> np.ndarray:
         """Relative angular momentum of the panel, h = M_θδ δ̇ = (−C_y δ̇, C_x δ̇, 0) [N m s]."""
@@ -105,72 +101,84 @@ class PanelDynamics:
 
     def acceleration(self, d: np.ndarray, v: np.ndarray, load: np.ndarray) -> np.ndarray:
         """δ̈ = M̃⁻¹ (load − C v − K d) at one instant (the consistent initial acceleration)."""
-        taut = self.taut(d)
-        rhs = load - self.damping_times(taut, v) - self.stiffness_times(taut, d)
-        return self._factor(taut, 0.0)(rhs)
+        if self._mass_solve is None:
+            self._mass_solve = self.mass.factorize()
+        return self._mass_solve(load - self.internal_force(self.taut(d), d, v))
 
-    def _factor(self, taut: np.ndarray, h: float):
-        """Solver of S = M̃ + γ h C(taut) + β h² K(taut), cached per (taut set, h).
+    def coupling_columns(self, h: float) -> np.ndarray:
+        """X = M_δθ + γh G_δθ + βh² K_δθ (N, 3): the panel rows' dependence on θ̈ over a step."""
+        return self.mass_coupling + GAMMA * h * self.gyro_coupling \
+            + BETA * h * h * self.stiff_coupling
 
-        The family of one h (``DiagonalFamily``) makes a new taut set cheap: a banded
-        Cholesky with the slack tethers' diagonal taken out, or a Woodbury downdate.
-        """
-        key = _key(taut, h)
-        if key in self._factors:
-            self._factors.move_to_end(key)
-            return self._factors[key]
-        if h == 0.0:
-            solve = self._mass_solver()
-        else:
-            solve = self._all_taut(h).solver(~taut.ravel())
-        self._factors[key] = solve
-        if len(self._factors) > _CACHE_SIZE:
-            self._factors.popitem(last=False)
-        return solve
+    def step(self, state: PanelState, h: float, load: np.ndarray) -> tuple[PanelState, bool]:
+        """Advance one Newmark step of ``h`` [s] under the end-of-step ``load`` [N].
 
-    def _mass_solver(self):
-        if "mass" not in self._bases:
-            self._bases["mass"] = self.mass.factorize()
-        return self._bases["mass"]
-
-    def _all_taut(self, h: float) -> DiagonalFamily:
-        if h not in self._bases:
-            c_h, k_h = GAMMA * h * self.rayleigh_beta, BETA * h * h
-            n = self.mass.shape[0]
-            k_tether = (c_h + k_h) * self.model.tethers.stiffness.ravel()
-            tethers = sp.csr_matrix((k_tether, (self.tether_dofs, self.tether_dofs)),
-                                    shape=(n, n))
-            sparse = self.mass.sparse + c_h * self.model.K_p + k_h * self.stiff_free.sparse \
-                + tethers
-            matrix = RankOneUpdated(sparse.tocsr(), self.mass.coef + k_h * self.stiff_free.coef,
-                                    self.mass.u)
-            self._bases[h] = DiagonalFamily(matrix, self.tether_dofs, k_tether)
-        return self._bases[h]
-
-    def step(self, state: PanelState, h: float, load: np.ndarray,
-             couple=None) -> tuple[PanelState, bool]:
-        """Advance one Newmark step of ``h`` [s] under the end-of-step ``load``.
-
-        ``couple(solve, rhs, key)``, when given, returns δ̈ at the end of the step from the
-        effective solver, the right-hand side without attitude terms (the monolithic solve
-        adds the attitude there) and a key naming (taut set, h); by default δ̈ = solve(rhs).
         Returns the new state and whether the taut set settled (False: it still alternated
         after the iteration cap; the last solution is kept).
         """
-        d_pred, v_pred = predict(state.d, state.v, state.a, h)
-        taut = self.taut(d_pred)
-        for _ in range(_MAX_SLACK_ITERATIONS):
-            rhs = load - self.damping_times(taut, v_pred) - self.stiffness_times(taut, d_pred)
-            solve = self._factor(taut, h)
-            a = solve(rhs) if couple is None else couple(solve, rhs, _key(taut, h))
-            d, v = correct(d_pred, v_pred, a, h)
-            new_taut = self.taut(d)
-            if np.array_equal(new_taut, taut):
-                return PanelState(d, v, a), True
-            taut = new_taut
-        return PanelState(d, v, a), False
+        zero = np.zeros(3)
+        state, status, _, _ = self._step(state, h, load, False, zero, zero, np.ones(3), 0.0,
+                                         zero)
+        return state, status == kernel.SETTLED
 
+    def step_coupled(self, state: PanelState, h: float, load: np.ndarray, theta_p, rate_p,
+                     inertia, orbit_rate: float, theta_ddot):
+        """One step of the panel and attitude rows together (the monolithic solve): ``load``
+        without attitude terms, the attitude predictors ``theta_p`` [rad], ``rate_p``
+        [rad/s], principal ``inertia`` [kg m²], ``theta_ddot`` the last θ̈ [rad/s²].
+        Returns (state, settled, θ̈ [rad/s²], coupling torque [N m]) at the end of the step."""
+        state, status, a_theta, torque = self._step(
+            state, h, load, True, np.asarray(theta_p, float), np.asarray(rate_p, float),
+            np.asarray(inertia, float), float(orbit_rate), np.asarray(theta_ddot, float))
+        return state, status == kernel.SETTLED, a_theta, torque
 
-def _key(taut: np.ndarray, h: float) -> bytes:
-    """Cache key of a (taut set, step) pair."""
-    return taut.tobytes() + np.float64(h).tobytes()
+    def _step(self, state, h, load, coupled, theta_p, rate_p, inertia, orbit_rate, theta_ddot):
+        h = float(h)
+        factor = state.factor
+        if factor is None or factor[0] != h:
+            factor = self._initial_factor(h)
+        d, v, a, u, removed, updates, aux, a_theta, torque, status = kernel.panel_step(
+            self._data(h), state.d, state.v, state.a, h, load, *factor[1:], coupled, theta_p,
+            rate_p, inertia, orbit_rate, theta_ddot)
+        if status == kernel.NOT_POSITIVE_DEFINITE:
+            raise ValueError(f"step h = {h!r} s: the step matrix lost positive definiteness")
+        if status == kernel.ATTITUDE_SINGULAR:
+            raise ValueError("step reaches pitch = ±π/2, where 3-2-1 Euler angles are singular")
+        if status == kernel.ATTITUDE_DIVERGED:
+            raise ValueError(f"step h = {h!r} s: the attitude rows do not converge")
+        return PanelState(d, v, a, (h, u, removed, updates, aux)), status, a_theta, torque
+
+    def _initial_factor(self, h: float) -> tuple:
+        """The factor state of the all-taut step matrix of ``h`` [s]."""
+        data = self._data(h)
+        removed = np.zeros(data.tether_k.size, dtype=bool)
+        u, ok = kernel.refactor(data, removed)
+        if not ok:
+            raise ValueError(f"step h = {h!r} s: the step matrix is not positive definite")
+        return h, u, removed, 0, np.zeros((0, data.step_u.size))
+
+    def _data(self, h: float) -> kernel.StepData:
+        """The compiled step's data for a step of ``h`` [s] (h = 0: the forces only)."""
+        if h not in self._steps:
+            c_h, k_h = GAMMA * h * self.rayleigh_beta, BETA * h * h
+            k = self.model.tethers.stiffness.ravel()
+            n = self.mass.shape[0]
+            tethers = sp.csr_matrix(((c_h + k_h) * k, (self.tether_dofs, self.tether_dofs)),
+                                    shape=(n, n))
+            step = (self.mass.sparse + c_h * self.model.K_p + k_h * self.stiff_free.sparse
+                    + tethers)
+            # the union of the patterns of M̃, K_p and K_free: one band holds them all
+            pattern = abs(self.mass.sparse) + abs(self.model.K_p) + abs(self.stiff_free.sparse)
+            pattern_rows, order = band_form(pattern, limit=1.0)
+            width = pattern_rows.shape[1] - 1
+            self._steps[h] = kernel.StepData(
+                order, band_rows(self.mass.sparse, order, width), self.mass.coef,
+                band_rows(self.rayleigh_beta * self.model.K_p, order, width),
+                band_rows(self.stiff_free.sparse, order, width),
+                self.stiff_free.coef, self.stiff_free.u, self.tether_dofs.astype(np.int64), k,
+                self.model.tethers.natural_length.ravel(), self.model.tethers.vertical_length,
+                self.rayleigh_beta, band_rows(step, order, width), (c_h + k_h) * k,
+                self.mass.coef + k_h * self.stiff_free.coef, self.mass.u,
+                np.ascontiguousarray(self.coupling_columns(h).T), self.mass_coupling,
+                self.gyro_coupling, self.stiff_coupling)
+        return self._steps[h]

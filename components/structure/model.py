@@ -166,26 +166,20 @@ class Structure(PortedComponent):
     def outputs(self) -> dict:
         if self.dynamics is None:
             raise RuntimeError("Structure: call initialize(t0) before outputs")
-        dyn, tethers = self.dynamics, self.dynamics.model.tethers
-        w = self.state.d[dyn.tether_dofs].reshape(tethers.stiffness.shape)
-        tension = tethers.tether_tension(w)
-        out = {f"torque_{ax}": float(v)
-               for ax, v in zip("xyz", dyn.coupling_torque(self.state))}
-        out.update(max_tension=float(tension.max()), slack_count=int((~tethers.is_taut(w)).sum()),
-                   total_tether_force=float(tethers.vertical_force(w).sum()),
-                   unsettled_substeps=int(self.unsettled))
         theta, theta_dot, _ = self._angles(self.inputs)
-        out["energy"] = dyn.energy(self.state, theta, theta_dot,
-                                   self.inputs["temperature_difference"])
-        out.update({f"angular_momentum_{ax}": float(v)
-                    for ax, v in zip("xyz", dyn.angular_momentum(self.state))})
-        out.update(zip(self._field_names(w.shape), [*w.ravel().tolist(),
-                                                    *tension.ravel().tolist()]))
+        values = self.dynamics.outputs(self.state, theta, theta_dot,
+                                       self.inputs["temperature_difference"]).tolist()
+        out = dict(zip(self._output_names(self.dynamics.model.tethers.stiffness.shape), values))
+        out["slack_count"] = int(out["slack_count"])
+        out["unsettled_substeps"] = int(self.unsettled)
         return out
 
     @staticmethod
     @functools.cache
-    def _field_names(shape: tuple[int, int]) -> tuple[str, ...]:
-        """Output names of the w and tension fields, row-major over the tether nodes."""
-        return tuple(f"{q}[{i},{j}]" for q in ("w", "tension")
-                     for i in range(shape[0]) for j in range(shape[1]))
+    def _output_names(shape: tuple[int, int]) -> tuple[str, ...]:
+        """Output names in the order of ``PanelDynamics.outputs``; the w and tension fields
+        row-major over the tether nodes."""
+        return ("torque_x", "torque_y", "torque_z", "max_tension", "slack_count",
+                "total_tether_force", "energy", "angular_momentum_x", "angular_momentum_y",
+                "angular_momentum_z") + tuple(f"{q}[{i},{j}]" for q in ("w", "tension")
+                                              for i in range(shape[0]) for j in range(shape[1]))

@@ -10,8 +10,29 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from components.structure.params import StructureParams
+
+
+@njit(cache=True)
+def is_taut(w):
+    """Taut iff the elongation −w l_v / l is positive, i.e. w < 0 [m] (compiled: the time
+    step resolves the taut set with it)."""
+    return w < 0.0
+
+
+@njit(cache=True)
+def vertical_force(w, stiffness):
+    """Vertical pull k (−w) toward the bus [N] of tethers of vertical stiffness k [N/m];
+    zero when slack."""
+    return np.where(is_taut(w), -stiffness * w, 0.0)
+
+
+@njit(cache=True)
+def tether_tension(w, stiffness, natural_length, vertical_length: float):
+    """Tension along the tether, k (−w) l / l_v = E A elongation / l [N]; zero when slack."""
+    return vertical_force(w, stiffness) * natural_length / vertical_length
 
 
 @dataclass(frozen=True)
@@ -28,15 +49,16 @@ class TetherSet:
 
     def is_taut(self, w: np.ndarray) -> np.ndarray:
         """Taut iff the elongation is positive, i.e. w < 0."""
-        return w < 0.0
+        return is_taut(np.asarray(w))
 
     def vertical_force(self, w: np.ndarray) -> np.ndarray:
         """Vertical pull k (−w) toward the bus [N]; zero when slack."""
-        return np.where(self.is_taut(w), -self.stiffness * w, 0.0)
+        return vertical_force(np.asarray(w, dtype=float), self.stiffness)
 
     def tether_tension(self, w: np.ndarray) -> np.ndarray:
         """Tension along the tether, k (−w) l / l_v = E A elongation / l [N]; zero when slack."""
-        return self.vertical_force(w) * self.natural_length / self.vertical_length
+        return tether_tension(np.asarray(w, dtype=float), self.stiffness, self.natural_length,
+                              self.vertical_length)
 
 
 def build_tethers(params: StructureParams, x: np.ndarray, y: np.ndarray) -> TetherSet:

@@ -1,0 +1,187 @@
+"""Banded Cholesky with diagonal updates, compiled with numba: the panel's step matrix is
+narrow-banded (half bandwidth ~50 at 720 DOFs), a time loop solves it thousands of times and
+changes its diagonal (a tether going slack or taut) in most steps, and per-call overhead of
+LAPACK through scipy would dominate.
+
+Layout: a symmetric matrix A of half-bandwidth w, and its factor U (A = UᵀU, upper), are kept
+as rows (n, w + 1): rows[i, t] = U(i, i + t), so that every inner loop below runs over
+contiguous memory. A change of one diagonal entry is a rank-one update (or downdate) of U,
+O((n − k) w) instead of the O(n w²) of a new factorisation (Golub & Van Loan, §6.5.4).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.sparse as sp
+from numba import njit
+from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+_BANDED_LIMIT = 0.15   # banded only if the half-bandwidth is below this fraction of n
+
+
+@njit(cache=True, fastmath=True)
+def cholesky_banded(rows: np.ndarray) -> tuple[np.ndarray, bool]:
+    """U with A = UᵀU in the rows layout (right-looking), and whether A is positive definite."""
+    n, w = rows.shape[0], rows.shape[1] - 1
+    u = rows.copy()
+    for i in range(n):
+        pivot = u[i, 0]
+        if not pivot > 0.0:
+            return u, False
+        pivot = math.sqrt(pivot)
+        row = u[i]
+        row[0] = pivot
+        length = min(w, n - 1 - i)
+        for t in range(1, length + 1):
+            row[t] /= pivot
+        for t in range(1, length + 1):      # A(i+t, i+s) −= U(i, i+t) U(i, i+s), s ≥ t
+            target, scale = u[i + t], row[t]
+            for s in range(t, length + 1):
+                target[s - t] -= scale * row[s]
+    return u, True
+
+
+@njit(cache=True, fastmath=True)
+def cho_solve_banded(u: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x = (UᵀU)⁻¹ b for k right-hand sides given as the rows of b (k, n), interleaved row by
+    row (the passes are latency-bound: four columns cost about two)."""
+    n, w = u.shape[0], u.shape[1] - 1
+    k = b.shape[0]
+    x = np.zeros((k, n + w))                 # padded: every inner loop runs over w
+    x[:, :n] = b
+    for i in range(n):                       # Uᵀ y = b: y_i, then push it down the band
+        row = u[i]
+        tail = row[1:]
+        inverse = 1.0 / row[0]
+        for c in range(k):
+            xc = x[c]
+            xi = xc[i] * inverse
+            xc[i] = xi
+            below = xc[i + 1:i + 1 + w]
+            for t in range(w):
+                below[t] -= tail[t] * xi
+    for i in range(n - 1, -1, -1):           # U x = y: a dot product per row
+        row = u[i]
+        tail = row[1:]
+        inverse = 1.0 / row[0]
+        for c in range(k):
+            xc = x[c]
+            below = xc[i + 1:i + 1 + w]
+            acc = 0.0
+            for t in range(w):
+                acc += tail[t] * below[t]
+            xc[i] = (xc[i] - acc) * inverse
+    return x[:, :n].copy()
+
+
+@njit(cache=True, fastmath=True)
+def update_diagonal(u: np.ndarray, positions: np.ndarray, changes: np.ndarray
+                    ) -> tuple[np.ndarray, bool]:
+    """The factor of UᵀU + Σ changes[j] e_p e_pᵀ (p = positions[j]) by one rank-one update
+    (change > 0) or downdate (change < 0) each; False if the result is not positive
+    definite. U's rows past the band's end must be zero (``band_form`` leaves them so)."""
+    n, w = u.shape[0], u.shape[1] - 1
+    u = u.copy()
+    x = np.zeros(n + w)                      # padded: every inner loop runs over w
+    for j in range(positions.size):
+        p, sigma = positions[j], 1.0 if changes[j] > 0.0 else -1.0
+        x[p] = math.sqrt(abs(changes[j]))
+        for i in range(p, n):
+            row = u[i]
+            xi, diagonal = x[i], row[0]
+            r2 = diagonal * diagonal + sigma * xi * xi
+            if not r2 > 0.0:
+                return u, False
+            r = math.sqrt(r2)
+            c, s = r / diagonal, xi / diagonal
+            inverse_c, sigma_s = diagonal / r, sigma * xi / diagonal
+            row[0] = r
+            x[i] = 0.0
+            tail, below = row[1:], x[i + 1:i + 1 + w]
+            for t in range(w):
+                rt = (tail[t] + sigma_s * below[t]) * inverse_c
+                below[t] = c * below[t] - s * rt
+                tail[t] = rt
+    return u, True
+
+
+@njit(cache=True, fastmath=True)
+def symmetric_band_matvec(a: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """A x for symmetric A in the rows layout: per row, the upper part as a dot product and
+    its mirror image pushed down the band."""
+    n, w = a.shape[0], a.shape[1] - 1
+    xp = np.zeros(n + w)                     # padded: every inner loop runs over w
+    xp[:n] = x
+    out = np.zeros(n + w)
+    for i in range(n):
+        row = a[i]
+        xi = xp[i]
+        tail, x_below = row[1:], xp[i + 1:i + 1 + w]
+        acc = row[0] * xi
+        for t in range(w):
+            acc += tail[t] * x_below[t]
+        out[i] += acc
+        out_below = out[i + 1:i + 1 + w]
+        for t in range(w):
+            out_below[t] += tail[t] * xi
+    return out[:n].copy()
+
+
+def band_rows(matrix: sp.spmatrix, order: np.ndarray, width: int) -> np.ndarray:
+    """The upper band of ``matrix`` permuted to ``order``, in the rows layout (n, width + 1);
+    ValueError if an entry lies outside it."""
+    permuted = sp.csr_matrix(matrix)[order][:, order].tocoo()
+    upper = permuted.row <= permuted.col
+    offset = permuted.col[upper] - permuted.row[upper]
+    if offset.size and offset.max() > width:
+        raise ValueError(f"band_rows: an entry lies {offset.max()} off the diagonal (> {width})")
+    rows = np.zeros((matrix.shape[0], width + 1))
+    rows[permuted.row[upper], offset] = permuted.data[upper]
+    return rows
+
+
+def band_form(matrix: sp.spmatrix, limit: float = _BANDED_LIMIT
+              ) -> tuple[np.ndarray, np.ndarray] | None:
+    """(rows, order): ``matrix`` permuted to the narrower of its natural and reverse
+    Cuthill–McKee orders, in the rows layout; None when that band is wider than ``limit``
+    times n (a sparse LU pays more there)."""
+    matrix = sp.csr_matrix(matrix)
+    n = matrix.shape[0]
+    best = None
+    for order in (np.arange(n), reverse_cuthill_mckee(matrix, symmetric_mode=True)):
+        r, c = matrix[order][:, order].nonzero()
+        width = int(np.max(np.abs(r - c))) if r.size else 0
+        if best is None or width < best[0]:
+            best = (width, np.asarray(order, dtype=np.int64))
+    width, order = best
+    if width > limit * n:
+        return None
+    return band_rows(matrix, order, width), order
+
+
+def banded_solver(matrix: sp.spmatrix, coef: float = 0.0, u: np.ndarray | None = None):
+    """b ↦ (S + c u uᵀ)⁻¹ b for a narrow-banded, positive definite S = ``matrix`` (banded
+    Cholesky, Sherman–Morrison for the rank-one term), or None if S is not both."""
+    form = band_form(matrix)
+    if form is None:
+        return None
+    rows, order = form
+    factor, ok = cholesky_banded(rows)
+    if not ok:
+        return None
+    inverse = np.empty_like(order)
+    inverse[order] = np.arange(order.size)
+    u_band = None if coef == 0.0 else np.asarray(u, dtype=float)[order]
+    if u_band is not None:
+        y_u = cho_solve_banded(factor, u_band.reshape(1, -1))[0]
+        sm = coef / (1.0 + coef * (u_band @ y_u))
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        b = np.asarray(b, dtype=float)
+        y = cho_solve_banded(factor, np.ascontiguousarray(b[order].reshape(b.shape[0], -1).T)).T
+        if u_band is not None:
+            y = y - np.outer(y_u, sm * (u_band @ y))
+        return y[inverse].reshape(b.shape)
+
+    return solve

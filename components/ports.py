@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import abc
 import copy
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -78,7 +79,9 @@ class PortedComponent(abc.ABC):
         self.time = 0.0
 
     @classmethod
+    @functools.cache
     def ports(cls, causality: str | None = None) -> tuple[Port, ...]:
+        """The ports of one causality (all if None), in table order."""
         return tuple(p for p in cls.PORTS if causality is None or p.causality == causality)
 
     @classmethod

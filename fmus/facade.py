@@ -85,8 +85,14 @@ class ComponentSlave(Fmi2Slave):
         self.init_error: Exception | None = None   # why the last construction failed
         self.initializing = False                  # between enter/exitInitializationMode
         self._built_from: tuple | None = None      # what the last construction was built from
+        self._output_names = frozenset(p.name for p in self.component.ports("output"))
+        self._checked_model = None                 # the model whose output names were checked
         for port in self.component.PORTS:
             self.register_variable(self._variable(port))
+        # value reference -> name, per type: the fast path of get_real / get_integer
+        self._names_of = {kind: {vr: v.name for vr, v in self.vars.items()
+                                 if isinstance(v, _VARIABLE_TYPES[kind])}
+                          for kind in ("Real", "Integer")}
 
     def _variable(self, port: Port):
         """The pythonfmu variable of one port, reading and writing ``self.values``."""
@@ -110,11 +116,12 @@ class ComponentSlave(Fmi2Slave):
 
     def _cache_outputs(self) -> None:
         outputs = self.model.outputs()
-        expected = {p.name for p in self.component.ports("output")}
-        if set(outputs) != expected:
-            missing = sorted(expected ^ set(outputs))
-            raise RuntimeError(f"outputs do not match the FMU's port table (e.g. {missing[0]!r}):"
-                               " build the FMU for these parameters")
+        if self._checked_model is not self.model:     # the names depend on the parameters only
+            if outputs.keys() != self._output_names:
+                missing = sorted(self._output_names ^ set(outputs))
+                raise RuntimeError(f"outputs do not match the FMU's port table (e.g. "
+                                   f"{missing[0]!r}): build the FMU for these parameters")
+            self._checked_model = self.model
         self.values.update(outputs)
 
     def setup_experiment(self, start_time: float, stop_time, tolerance) -> None:
@@ -164,11 +171,22 @@ class ComponentSlave(Fmi2Slave):
 
     def get_real(self, vrs):
         self._outputs_current()
-        return super().get_real(vrs)
+        return self._get("Real", float, vrs)
 
     def get_integer(self, vrs):
         self._outputs_current()
-        return super().get_integer(vrs)
+        return self._get("Integer", int, vrs)
+
+    def _get(self, kind: str, cast, vrs) -> list:
+        """The values of ``vrs`` from ``self.values`` (a TypeError for a reference of another
+        type, as pythonfmu's own getters raise)."""
+        names, values = self._names_of[kind], self.values
+        try:
+            return [cast(values[names[vr]]) for vr in vrs]
+        except KeyError:
+            bad = next(vr for vr in vrs if vr not in names)
+            raise TypeError(f"Variable with valueReference={bad} is not of type {kind}!") \
+                from None
 
     def get_string(self, vrs):
         self._outputs_current()

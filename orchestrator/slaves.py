@@ -24,7 +24,8 @@ from typing import Any, Iterable
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException, calloc, free
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Error)
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Error, fmi2Integer,
+                       fmi2Real, fmi2ValueReference)
 from fmpy.logging import addLoggerProxy
 
 from components.ports import Port, PortedComponent
@@ -234,6 +235,7 @@ class FMUSlave(Slave):
         addLoggerProxy(byref(self._callbacks))
         self._parameters: dict[str, Any] = {}
         self._pending_inputs: dict[str, Any] = {}
+        self._plans: dict[tuple[str, ...], list] = {}
         self._initialized = False
         self._time: float | None = None
         _INSTANCES[name] = self
@@ -308,19 +310,43 @@ class FMUSlave(Slave):
             self._pending_inputs.update(values)
 
     def get_outputs(self, names: Iterable[str] | None = None) -> dict[str, Any]:
-        if names is None:
-            names = [n for n, p in self._ports.items() if p.causality == "output"]
-        names = list(names)
+        names = tuple(n for n, p in self._ports.items() if p.causality == "output") \
+            if names is None else tuple(names)
         out: dict[str, Any] = {}
-        for kind, getter in (("Real", self.fmu.getReal), ("Integer", self.fmu.getInteger),
-                             ("String", self.fmu.getString)):
-            chosen = [n for n in names if self._variables[n].type == kind]
-            if chosen:
-                values = self._call(getter, [self._variables[n].valueReference for n in chosen])
-                if kind == "String":
-                    values = [v.decode() for v in values]
-                out.update(zip(chosen, values))
-        return {n: out[n] for n in names}
+        for chosen, read in self._read_plan(names):
+            out.update(zip(chosen, self._call(read)))
+        return out
+
+    def _read_plan(self, names: tuple[str, ...]) -> list[tuple[list[str], Any]]:
+        """(names, read) per variable type of ``names``, made once per tuple of names (the
+        master reads the same ones at every communication point): ``read()`` fills arrays of
+        value references and values allocated here, in one fmi2Get call."""
+        plan = self._plans.get(names)
+        if plan is None:
+            plan = []
+            for kind, c_type, get in (("Real", fmi2Real, "fmi2GetReal"),
+                                      ("Integer", fmi2Integer, "fmi2GetInteger"),
+                                      ("String", None, None)):
+                chosen = [n for n in names if self._variables[n].type == kind]
+                if not chosen:
+                    continue
+                refs = [self._variables[n].valueReference for n in chosen]
+                plan.append((chosen, self._reader(refs, c_type, get)))
+            self._plans[names] = plan
+        return plan
+
+    def _reader(self, refs: list[int], c_type, get: str | None):
+        if get is None:                                  # strings: fmpy decodes nothing
+            return lambda: [v.decode() for v in self.fmu.getString(refs)]
+        vr = (fmi2ValueReference * len(refs))(*refs)
+        value = (c_type * len(refs))()
+        function = getattr(self.fmu, get)
+
+        def read() -> list:
+            function(self.fmu.component, vr, len(refs), value)
+            return value[:]
+        read.__name__ = get
+        return read
 
     def do_step(self, t: float, h: float) -> None:
         self._time = float(t)

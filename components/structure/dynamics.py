@@ -70,16 +70,6 @@ class PanelDynamics:
         return (self.load(delta_T) - self.mass_coupling @ theta_ddot
                 - self.gyro_coupling @ theta_dot - self.stiff_coupling @ theta)
 
-    def coupling_torque(self, state: PanelState) -> np.ndarray:
-        """Generalised force of the panel on the angles, −(M_θδ δ̈ + G_θδ δ̇ + K_θδ δ) [N m]."""
-        return kernel.coupling_torque(self._data(0.0), state.d, state.v, state.a)
-
-    def energy(self, state: PanelState, theta, theta_dot, delta_T: float) -> float:
-        """The δ part of the energy of Eq. (2) [J] (``newmark_kernel.panel_energy``)."""
-        return float(kernel.panel_energy(self._data(0.0), state.d, state.v,
-                                         np.asarray(theta, float), np.asarray(theta_dot, float),
-                                         self.load(delta_T)))
-
     def outputs(self, state: PanelState, theta, theta_dot, delta_T: float) -> np.ndarray:
         """The Structure's outputs of ``state``, flat (``newmark_kernel.panel_outputs``)."""
         return kernel.panel_outputs(self._data(0.0), state.d, state.v, state.a,
@@ -89,10 +79,6 @@ class PanelDynamics:
     def load(self, delta_T: float) -> np.ndarray:
         """f_δ(δT) [N, N m]: the tidal and thermal load at the temperature difference δT [K]."""
         return self.load_tidal + delta_T * self.load_per_kelvin
-
-    def angular_momentum(self, state: PanelState) -> np.ndarray:
-        """Relative angular momentum of the panel, h = M_θδ δ̇ = (−C_y δ̇, C_x δ̇, 0) [N m s]."""
-        return self.mass_coupling.T @ state.v
 
     def taut(self, d: np.ndarray) -> np.ndarray:
         """Taut set (nx + 1, ny + 1) of the panel displacement ``d``."""
@@ -179,6 +165,8 @@ class PanelDynamics:
                 self.model.tethers.natural_length.ravel(), self.model.tethers.vertical_length,
                 self.rayleigh_beta, band_rows(step, order, width), (c_h + k_h) * k,
                 self.mass.coef + k_h * self.stiff_free.coef, self.mass.u,
-                np.ascontiguousarray(self.coupling_columns(h).T), self.mass_coupling,
-                self.gyro_coupling, self.stiff_coupling)
+                np.ascontiguousarray(self.coupling_columns(h).T),
+                np.ascontiguousarray(self.mass_coupling.T),
+                np.ascontiguousarray(-self.gyro_coupling.T),
+                np.ascontiguousarray(self.stiff_coupling.T))
         return self._steps[h]

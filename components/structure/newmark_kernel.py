@@ -51,9 +51,11 @@ class StepData(NamedTuple):
     step_coef: float             # S's rank-one term c_S u uᵀ
     step_u: np.ndarray
     fixed: np.ndarray            # (3, N) Xᵀ: the attitude columns of the step
-    mass_coupling: np.ndarray    # M_δθ (N, 3)
-    gyro_coupling: np.ndarray    # G_δθ
-    stiff_coupling: np.ndarray   # K_δθ
+    # the attitude rows' coupling blocks (3, N): M_θδ = M_δθᵀ, G_θδ = −G_δθᵀ, K_θδ = K_δθᵀ
+    # (M and K symmetric, G skew)
+    mass_coupling: np.ndarray
+    gyro_coupling: np.ndarray
+    stiff_coupling: np.ndarray
 
 
 @njit(cache=True)
@@ -97,8 +99,8 @@ def panel_energy(data: StepData, d, v, theta, theta_dot, load) -> float:
     for t in range(data.tether_dofs.size):
         if taut[t]:
             stiff_dd += data.tether_k[t] * d[data.tether_dofs[t]] ** 2
-    return (0.5 * mass_vv + np.dot(theta_dot, data.mass_coupling.T @ v) + 0.5 * stiff_dd
-            + np.dot(theta, data.stiff_coupling.T @ d) - np.dot(load, d))
+    return (0.5 * mass_vv + np.dot(theta_dot, data.mass_coupling @ v) + 0.5 * stiff_dd
+            + np.dot(theta, data.stiff_coupling @ d) - np.dot(load, d))
 
 
 @njit(cache=True)
@@ -115,7 +117,7 @@ def panel_outputs(data: StepData, d, v, a, theta, theta_dot, load) -> np.ndarray
     out[4] = m - np.count_nonzero(is_taut(w))
     out[5] = vertical_force(w, data.tether_k).sum()
     out[6] = panel_energy(data, d, v, theta, theta_dot, load)
-    out[7:10] = data.mass_coupling.T @ v
+    out[7:10] = data.mass_coupling @ v
     out[10:10 + m] = w
     out[10 + m:] = tension
     return out
@@ -124,8 +126,8 @@ def panel_outputs(data: StepData, d, v, a, theta, theta_dot, load) -> np.ndarray
 @njit(cache=True)
 def coupling_torque(data: StepData, d, v, a):
     """−(M_θδ δ̈ + G_θδ δ̇ + K_θδ δ) [N m] of a panel state (d, v, a), or of (N, k) columns
-    of states: M and K are symmetric and G skew, so M_θδ = M_δθᵀ, G_θδ = −G_δθᵀ, K_θδ = K_δθᵀ."""
-    return -(data.mass_coupling.T @ a - data.gyro_coupling.T @ v + data.stiff_coupling.T @ d)
+    of states."""
+    return -(data.mass_coupling @ a + data.gyro_coupling @ v + data.stiff_coupling @ d)
 
 
 @njit(cache=True)
@@ -213,7 +215,8 @@ def panel_step(data: StepData, d, v, a, h, load, u, removed, updates, aux,
             return d, v, a, u, removed, updates, aux, a_theta, torque, NOT_POSITIVE_DEFINITE
         rhs = load - _add_tethers(data, taut, d_p, v_p, panel_force)
         if coupled:
-            rhs -= data.gyro_coupling @ rate_p + data.stiff_coupling @ theta_p
+            # − G_δθ θ̇ − K_δθ θ = G_θδᵀ θ̇ − K_θδᵀ θ
+            rhs += rate_p @ data.gyro_coupling - theta_p @ data.stiff_coupling
         solved = _solve(data, u, rhs.reshape(1, -1))
         a0 = _rank_one(data, aux[0], solved[0])
         if coupled:

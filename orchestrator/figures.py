@@ -7,6 +7,7 @@ The vertical axis is always "toward the bus" (−z), the sign of the paper's w.
 """
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +18,7 @@ from mpl_toolkits.mplot3d.art3d import Line3DCollection
 from components.frames import dcm_BO
 from orchestrator.labels import NAMED, labelled_frequencies
 from orchestrator.scenario import SCHEMA
+from orchestrator.tables import point_cells, sweep_series
 
 MODE_PANELS = 6              # mode shapes drawn per figure (the paper shows five)
 MODE_AMPLITUDE = 0.2         # largest mode displacement drawn, as a fraction of the half-diagonal
@@ -99,38 +101,52 @@ def _mode_surface(mode, x: np.ndarray, y: np.ndarray, half_diagonal: float):
 
 
 def sweep(summary: dict[str, Any], path: Path, title: str) -> None:
-    """Frequencies of the undamped definition against the swept key (Fig. 7), or, for an
-    equilibrium sweep, the maximum tension; values without a stable equilibrium are shaded."""
+    """Frequencies of the undamped definition against the (first) swept key (Fig. 7), or, for
+    an equilibrium sweep, the maximum tension, one colour per value of the other keys of a
+    grid; points without a stable equilibrium are dotted lines."""
     fig = Figure(figsize=(7, 5))
     ax = fig.add_subplot()
-    points = [p for p in summary["points"] if "error" not in p]
-    values = np.array([p["value"] for p in points], dtype=float)
+    keys = summary["parameters"]
+    for (group, members), colour in zip(sweep_series(summary), _colours()):
+        points = [p for p in members if "error" not in p]
+        values = np.array([point_cells(keys, p)[0] for p in points], dtype=float)
+        prefix = f"{group}: " if group else ""
+        if summary["analysis"] == "modes":
+            named = [labelled_frequencies(p["modes"]["undamped"]) for p in points]
+            for name, marker in zip(NAMED, "v^os+"):
+                found = [(v, n[name]) for v, n in zip(values, named) if name in n]
+                if found:
+                    ax.plot(*zip(*found), marker=marker, label=prefix + name,
+                            color=colour if group else None)
+        else:
+            ax.plot(values, [p["equilibrium"]["max_tension_N"] for p in points], "o-",
+                    color=colour, label=group or None)
+        failed = [point_cells(keys, p)[0] for p in members if "error" in p]
+        for x in failed:
+            ax.axvline(x, color=colour if group else "0.6", linestyle=":", linewidth=2)
+        if failed:
+            ax.plot([], [], color=colour if group else "0.6", linestyle=":", linewidth=2,
+                    label=prefix + "no stable equilibrium")
     if summary["analysis"] == "modes":
-        named = [labelled_frequencies(p["modes"]["undamped"]) for p in points]
-        for name, marker in zip(NAMED, "v^os+"):
-            found = [(v, n[name]) for v, n in zip(values, named) if name in n]
-            if found:
-                ax.plot(*zip(*found), marker=marker, label=name)
         ax.set_ylabel("natural frequency [Hz] (undamped definition)")
         ax.set_yscale("log")
     else:
-        ax.plot(values, [p["equilibrium"]["max_tension_N"] for p in points], "o-")
         ax.set_ylabel("max tension [N]")
-    all_values = np.array(summary["values"], dtype=float)
-    if np.all(all_values > 0) and all_values.max() >= 10 * all_values.min():
+    first = np.array([point_cells(keys, p)[0] for p in summary["points"]], dtype=float)
+    if np.all(first > 0) and first.max() >= 10 * first.min():
         ax.set_xscale("log")
-    for p in summary["points"]:
-        if "error" in p:
-            ax.axvline(p["value"], color="0.6", linestyle=":", linewidth=2)
-    if len(points) < len(summary["points"]):
-        ax.plot([], [], color="0.6", linestyle=":", linewidth=2, label="no stable equilibrium")
-    unit = SCHEMA[summary["parameter"]].unit
-    ax.set_xlabel(f"{summary['parameter']} [{unit}]" if unit else summary["parameter"])
+    unit = SCHEMA[keys[0]].unit
+    ax.set_xlabel(f"{keys[0]} [{unit}]" if unit else keys[0])
     ax.grid(True, which="both", alpha=0.3)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=8)
     ax.set_title(title, fontsize=9)
     _save(fig, path)
+
+
+def _colours():
+    """An endless cycle of distinct line colours (one per grid group)."""
+    return itertools.cycle(f"C{k}" for k in range(10))
 
 
 def _axes_labels(ax, vertical: str) -> None:

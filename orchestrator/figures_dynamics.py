@@ -2,12 +2,13 @@
 matplotlib ``Figure`` objects like ``figures`` (Agg renderer, no pyplot state).
 
 euler_angles: Figs. 19, 22; thermal_input: Fig. 16; panel_snapshots: Fig. 18;
-amplitude_sweep: Fig. 17; slack_history: slack tethers and maximum tension over the run.
+amplitude_sweep: Fig. 17 (angle_sweep: against any swept key); slack_history: slack tethers and maximum tension over the run.
 Every function takes plain numpy arrays (true anomaly θ [rad], angles [rad], w [m], δT [K],
 tension [N]) and writes one PNG. w is positive toward the bus, as in the paper.
 """
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +22,7 @@ from orchestrator.figures import _save
 SNAPSHOT_COLUMNS = 5         # Fig. 18 panels per row
 LIMIT_MARGIN = 1.05          # headroom over the largest |angle| when the data exceed the limit
 ANOMALY_LABEL = "true anomaly θ [rad]"
+AMPLITUDE_LABEL = "normalised amplitude of thermal input [-]"
 ANGLES = (("roll", "tab:blue", "o"), ("pitch", "tab:orange", "s"), ("yaw", "tab:green", "^"))
 
 
@@ -114,12 +116,20 @@ def amplitude_sweep(amplitudes: np.ndarray, max_roll: np.ndarray, max_pitch: np.
                     max_yaw: np.ndarray, path: Path, title: str) -> None:
     """Largest |roll|, |pitch|, |yaw| over the run [rad] against the thermal-input amplitude,
     normalised by the nominal profile's [-] (Fig. 17)."""
+    angle_sweep([("", amplitudes, max_roll, max_pitch, max_yaw)], AMPLITUDE_LABEL, path, title)
+
+
+def angle_sweep(series, xlabel: str, path: Path, title: str) -> None:
+    """Largest |roll|, |pitch|, |yaw| over the run [rad] against a swept key: one colour per
+    angle, one line style per series (label, x, max_roll, max_pitch, max_yaw)."""
     fig = Figure(figsize=(7, 4.5))
     ax = fig.add_subplot()
-    for (name, colour, marker), peak in zip(ANGLES, (max_roll, max_pitch, max_yaw)):
-        ax.plot(amplitudes, peak, color=colour, marker=marker, label=name)
+    for (label, x, *peaks), style in zip(series, itertools.cycle(("-", "--", ":", "-."))):
+        for (name, colour, marker), peak in zip(ANGLES, peaks):
+            ax.plot(x, peak, color=colour, marker=marker, linestyle=style,
+                    label=f"{label}: {name}" if label else name)
     ax.set_ylim(bottom=0.0)
-    ax.set_xlabel("normalised amplitude of thermal input [-]")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel("max |Euler angle| over the run [rad]")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)

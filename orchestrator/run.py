@@ -16,7 +16,7 @@ import numpy as np
 
 from components.analysis import NoStableEquilibrium, build_model, natural_modes, solve_equilibrium
 from orchestrator import figures, tables
-from orchestrator.scenario import Scenario, ScenarioError
+from orchestrator.scenario import SCHEMA, Scenario, ScenarioError
 
 DEFINITIONS = ("undamped", "gyroscopic")   # K φ = ω² M φ (the paper's); with G
 OUTPUTS = ("summary.json", "equilibrium_nodes.csv", "modes.csv", "sweep.csv", "deformation.png",
@@ -143,7 +143,7 @@ def _sweep_entries(scenario: Scenario) -> list[dict[str, Any]]:
     failed ones are named on stderr with their value and error."""
     from orchestrator import distributed
 
-    parameter, analysis = scenario.values["sweep.parameter"], scenario.values["sweep.analysis"]
+    analysis = scenario.values["sweep.analysis"]
     pairs = scenario.sweep_points()
     outcomes = distributed.run_points(
         sweep_point, [(str(point.path), point.values, analysis) for _, point in pairs],
@@ -152,54 +152,78 @@ def _sweep_entries(scenario: Scenario) -> list[dict[str, Any]]:
                for (value, _), (result, error) in zip(pairs, outcomes)]
     for entry in entries:
         if "error" in entry:
-            print(f"ssps: {scenario.name}: {_point_label(parameter, entry['value'])}: "
-                  f"{entry['error']}", file=sys.stderr)
+            print(f"ssps: {scenario.name}: "
+                  f"{_point_label(scenario.sweep_keys(), entry['value'])}: {entry['error']}",
+                  file=sys.stderr)
     return entries
 
 
-def _point_label(parameter: str, value: Any) -> str:
+def _point_label(keys: list[str], value: Any) -> str:
     """``key = value``; a grid point's value is a {key: value} table (one pair per key)."""
-    pairs = value.items() if isinstance(value, dict) else [(parameter, value)]
+    pairs = value.items() if isinstance(value, dict) else [(keys[0], value)]
     return ", ".join(f"{k} = {v!r}" for k, v in pairs)
+
+
+def _sweep_summary(scenario: Scenario, points: list[dict]) -> dict[str, Any]:
+    """``summary["sweep"]``: ``parameters`` (the swept keys), then ``parameter`` and
+    ``values`` for one key or ``grid`` ({key: values}) for several, the analysis and the
+    points (each with its ``value``: a number, or a {key: value} table on a grid)."""
+    v, keys = scenario.values, scenario.sweep_keys()
+    sweep: dict[str, Any] = {"parameters": keys}
+    if v.get("sweep.grid"):
+        sweep["grid"] = {k: list(xs) for k, xs in v["sweep.grid"].items()}
+    else:
+        sweep |= {"parameter": keys[0], "values": list(v["sweep.values"])}
+    return sweep | {"analysis": v["sweep.analysis"], "points": points}
 
 
 def _run_sweep(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
     if scenario.values["sweep.analysis"] == "simulate":
         return _run_simulation_sweep(scenario, out_dir)
-    parameter = scenario.values["sweep.parameter"]
-    points = _sweep_entries(scenario)
-    sweep = {"parameter": parameter, "values": list(scenario.values["sweep.values"]),
-             "analysis": scenario.values["sweep.analysis"], "points": points}
+    sweep = _sweep_summary(scenario, _sweep_entries(scenario))
     tables.write_sweep(sweep, out_dir / "sweep.csv")
     figures.sweep(sweep, out_dir / "sweep.png", scenario.description)
     out: dict[str, Any] = {"sweep": sweep}
-    if all("error" in p for p in points):
-        out["error"] = f"no value of {parameter} has a stable equilibrium"
+    if all("error" in p for p in sweep["points"]):
+        out["error"] = f"no value of {', '.join(sweep['parameters'])} has a stable equilibrium"
     return out
 
 
 def _run_simulation_sweep(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
-    """One simulation per value; max |angle| over each run against the value (Fig. 17)."""
+    """One simulation per point; max |angle| over each run against the (first) swept key
+    (Fig. 17)."""
     from orchestrator import figures_dynamics
 
-    parameter, points = scenario.values["sweep.parameter"], _sweep_entries(scenario)
-    sweep = {"parameter": parameter, "values": list(scenario.values["sweep.values"]),
-             "analysis": "simulate", "points": points}
+    sweep = _sweep_summary(scenario, _sweep_entries(scenario))
     # A point whose worker raised has no "simulate" entry: blank cells in its table row.
     blank = {"max_abs_rad": dict.fromkeys(("roll", "pitch", "yaw"), ""),
              "max_slack_count": "", "complete": False}
-    tables.write_simulation_sweep(sweep | {"points": [{"simulate": blank} | p for p in points]},
-                                  out_dir / "sweep.csv")
-    done = [p for p in points if "error" not in p]
-    figures_dynamics.amplitude_sweep(
-        np.array([p["value"] for p in done]),
-        *(np.array([p["simulate"]["max_abs_rad"][a] for p in done])
-          for a in ("roll", "pitch", "yaw")),
-        out_dir / "amplitude_sweep.png", scenario.description)
+    tables.write_simulation_sweep(
+        sweep | {"points": [{"simulate": blank} | p for p in sweep["points"]]},
+        out_dir / "sweep.csv")
+    key = sweep["parameters"][0]
+    unit = SCHEMA[key].unit
+    xlabel = figures_dynamics.AMPLITUDE_LABEL if key == "thermal.amplitude" else \
+        (f"{key} [{unit}]" if unit else key)
+    figures_dynamics.angle_sweep(_angle_series(sweep), xlabel, out_dir / "amplitude_sweep.png",
+                                 scenario.description)
     out: dict[str, Any] = {"sweep": sweep}
-    if not done:
-        out["error"] = f"no value of {parameter} ran to the end"
+    if all("error" in p for p in sweep["points"]):
+        out["error"] = f"no point of {', '.join(sweep['parameters'])} ran to the end"
     return out
+
+
+def _angle_series(sweep: dict[str, Any]) -> list[tuple]:
+    """(label, first key's values, max |roll|, |pitch|, |yaw| [rad]) per group of a
+    simulation sweep's finished points (``tables.sweep_series``)."""
+    series = []
+    for label, members in tables.sweep_series(sweep):
+        done = [p for p in members if "error" not in p]
+        series.append((label, np.array([tables.point_cells(sweep["parameters"], p)[0]
+                                        for p in done]),
+                       *(np.array([p["simulate"]["max_abs_rad"][a] for p in done])
+                         for a in ("roll", "pitch", "yaw"))))
+    return series
 
 
 def _run_simulation(scenario: Scenario, out_dir: Path) -> dict[str, Any]:

@@ -9,6 +9,7 @@ reachable, and keys left out take the paper's Table 1 value (``StructureParams``
 """
 from __future__ import annotations
 
+import itertools
 import math
 import re
 import tomllib
@@ -143,6 +144,8 @@ SCHEMA: dict[str, Key] = {
                                  default=1e-3),
     "sweep.parameter": Key(str, "", "the dotted key to vary"),
     "sweep.values": Key(list, "", "the values it takes"),
+    "sweep.grid": Key(dict, "", "instead of parameter and values: a table {dotted key: values}, "
+                      "run at every combination (cartesian product, the first key slowest)"),
     "sweep.analysis": Key(str, "", "per point", choices=SWEEP_ANALYSES, default="modes"),
 }
 
@@ -222,10 +225,26 @@ class Scenario:
         values[key] = value
         return Scenario(self.path, values)
 
+    def sweep_keys(self) -> list[str]:
+        """The swept dotted keys: one, or a grid's in their order."""
+        grid = self.values.get("sweep.grid")
+        return list(grid) if grid else [self.values["sweep.parameter"]]
+
     def sweep_points(self) -> list[tuple[Any, "Scenario"]]:
-        """(value, scenario at that value) for each value of the sweep."""
-        key = self.values["sweep.parameter"]
-        return [(x, self.with_value(key, x)) for x in self.values["sweep.values"]]
+        """(value, scenario at that value) for each point of the sweep; a grid point's value
+        is the {key: value} table of its combination."""
+        grid = self.values.get("sweep.grid")
+        if not grid:
+            key = self.values["sweep.parameter"]
+            return [(x, self.with_value(key, x)) for x in self.values["sweep.values"]]
+        points = []
+        for combination in itertools.product(*grid.values()):
+            value = dict(zip(grid, combination))
+            point = self
+            for key, x in value.items():
+                point = point.with_value(key, x)
+            points.append((value, point))
+        return points
 
 
 def load(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
@@ -296,6 +315,9 @@ def _type_complaint(spec: Key, value: Any) -> str | None:
             else "expected an integer"
     if spec.type is list:
         return None if isinstance(value, list) and value else "expected a non-empty array"
+    if spec.type is dict:
+        return None if isinstance(value, dict) and value else \
+            "expected a non-empty table {dotted key: [values]}"
     if not isinstance(value, str):
         return "expected a string"
     if spec.choices and value not in spec.choices:
@@ -321,7 +343,7 @@ def _completed(values: dict[str, Any], path: Path) -> dict[str, Any]:
                             f"orbit.radius = {values['orbit.radius']!r}: give one of them")
     sweep_keys = sorted(k for k in values if k.startswith("sweep."))
     if values["scenario.kind"] == "sweep":
-        values = values | {"sweep.values": _checked_sweep_values(values, path)}
+        values = values | _checked_sweep(values, path)
     elif sweep_keys:
         raise ScenarioError(f"{path}: {sweep_keys[0]} = {values[sweep_keys[0]]!r}: "
                             f"only for scenario.kind = 'sweep'")
@@ -343,13 +365,35 @@ def _completed(values: dict[str, Any], path: Path) -> dict[str, Any]:
     return done | values
 
 
-def _checked_sweep_values(values: dict[str, Any], path: Path) -> list:
+def _checked_sweep(values: dict[str, Any], path: Path) -> dict[str, Any]:
+    """The sweep keys checked: one ``parameter`` with its ``values``, or a ``grid``."""
+    if "sweep.grid" in values:
+        given = [k for k in ("sweep.parameter", "sweep.values") if k in values]
+        if given:
+            raise ScenarioError(f"{path}: {given[0]} = {values[given[0]]!r}: give either "
+                                f"sweep.grid or sweep.parameter and sweep.values")
+        grid = values["sweep.grid"]
+        for a, b in EXCLUSIVE.items():
+            if a in grid and b in grid:
+                raise ScenarioError(f"{path}: sweep.grid sweeps {a} and {b}: give one of them")
+        return {"sweep.grid": {key: _checked_sweep_values(key, xs, path, f"sweep.grid.{key}",
+                                                          f"sweep.grid.{key}")
+                               for key, xs in grid.items()}}
     for key in ("sweep.parameter", "sweep.values"):
         if key not in values:
             raise ScenarioError(f"{path}: {key} is missing for scenario.kind = 'sweep'")
     parameter = values["sweep.parameter"]
-    if parameter not in SWEEPABLE:
-        raise ScenarioError(f"{path}: sweep.parameter = {parameter!r}: expected a numeric key "
-                            f"of {', '.join(SWEEPABLE)}")
-    return [check(parameter, x, f"{path}: sweep.values[{i}]: ")
-            for i, x in enumerate(values["sweep.values"])]
+    return {"sweep.values": _checked_sweep_values(parameter, values["sweep.values"], path,
+                                                  f"sweep.parameter = {parameter!r}",
+                                                  "sweep.values")}
+
+
+def _checked_sweep_values(key: str, xs: Any, path: Path, names_key: str, list_key: str) -> list:
+    """``xs`` (the value of ``list_key``), a non-empty list of values of the sweepable
+    ``key`` (named by ``names_key`` in a complaint), each checked."""
+    if key not in SWEEPABLE:
+        raise ScenarioError(f"{path}: {names_key}: expected a numeric key of "
+                            f"{', '.join(SWEEPABLE)}")
+    if not isinstance(xs, list) or not xs:
+        raise ScenarioError(f"{path}: {list_key} = {xs!r}: expected a non-empty array")
+    return [check(key, x, f"{path}: {list_key}[{i}]: ") for i, x in enumerate(xs)]

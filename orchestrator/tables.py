@@ -41,14 +41,17 @@ def write_sweep(sweep: dict[str, Any], path: Path) -> None:
     """One row per sweep value: status, the equilibrium figures and, for a modes sweep, the
     paper's named frequencies [Hz] of the undamped definition (blank where absent)."""
     with_modes = sweep["analysis"] == "modes"
-    header = [sweep["parameter"], "status", *SWEEP_EQUILIBRIUM]
+    keys = sweep["parameters"]
+    header = [*keys, "status", *SWEEP_EQUILIBRIUM]
     header += [f"{name}_Hz" for name in NAMED] if with_modes else []
     rows = []
     for point in sweep["points"]:
         if "error" in point:
-            rows.append([point["value"], point["error"]] + [""] * (len(header) - 2))
+            rows.append([*point_cells(keys, point), point["error"]]
+                        + [""] * (len(header) - len(keys) - 1))
             continue
-        row = [point["value"], "ok", *(point["equilibrium"][k] for k in SWEEP_EQUILIBRIUM)]
+        row = [*point_cells(keys, point), "ok",
+               *(point["equilibrium"][k] for k in SWEEP_EQUILIBRIUM)]
         if with_modes:
             named = labelled_frequencies(point["modes"]["undamped"])
             row += [named.get(name, "") for name in NAMED]
@@ -57,16 +60,34 @@ def write_sweep(sweep: dict[str, Any], path: Path) -> None:
 
 
 def write_simulation_sweep(sweep: dict[str, Any], path: Path) -> None:
-    """One row per value: max |roll|, |pitch|, |yaw| [rad] over the run, max slack count."""
-    header = [sweep["parameter"], "status", "max_abs_roll_rad", "max_abs_pitch_rad",
+    """One row per point: max |roll|, |pitch|, |yaw| [rad] over the run, max slack count."""
+    keys = sweep["parameters"]
+    header = [*keys, "status", "max_abs_roll_rad", "max_abs_pitch_rad",
               "max_abs_yaw_rad", "max_slack_count", "complete"]
     rows = []
     for point in sweep["points"]:
         s = point["simulate"]
-        rows.append([point["value"], point.get("error", "ok"),
+        rows.append([*point_cells(keys, point), point.get("error", "ok"),
                      *(s["max_abs_rad"][a] for a in ("roll", "pitch", "yaw")),
                      s["max_slack_count"], s["complete"]])
     _write(path, header, rows)
+
+
+def point_cells(keys: list[str], point: dict[str, Any]) -> list[Any]:
+    """A sweep point's value of each swept key (a grid point's ``value`` is a table)."""
+    value = point["value"]
+    return [value[k] for k in keys] if isinstance(value, dict) else [value]
+
+
+def sweep_series(sweep: dict[str, Any]) -> list[tuple[str, list[dict[str, Any]]]]:
+    """The points grouped by the values of every swept key but the first, in order:
+    (label, points), the label '' for a one-key sweep; a plot draws one line per group
+    against the first key."""
+    keys, groups = sweep["parameters"], {}
+    for point in sweep["points"]:
+        label = ", ".join(f"{k} = {v:g}" for k, v in zip(keys[1:], point_cells(keys, point)[1:]))
+        groups.setdefault(label, []).append(point)
+    return list(groups.items())
 
 
 def _write(path: Path, header: Iterable[str], rows: Iterable[Iterable[Any]]) -> None:

@@ -80,7 +80,9 @@ def test_a_slave_failing_mid_run_keeps_the_results_and_says_where(scenario, tmp_
 
 def test_ctrl_c_stops_cleanly_and_keeps_what_was_computed(scenario, tmp_path):
     out = tmp_path / "results"
-    path = scenario(profile="constant", orbits=10, solver="monolithic")
+    # long enough that the signal always lands mid-run: without δT the compiled monolithic
+    # step runs ten orbits in about two seconds
+    path = scenario(profile="constant", orbits=200, solver="monolithic")
     process = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(path),
                                 "--out", str(out)], stderr=subprocess.PIPE, text=True)
     seen, deadline = "", time.monotonic() + 60
@@ -90,5 +92,5 @@ def test_ctrl_c_stops_cleanly_and_keeps_what_was_computed(scenario, tmp_path):
     process.send_signal(signal.SIGINT)
     assert process.wait(timeout=60) == 130, "interrupted: exit status 128 + SIGINT"
     run = json.loads((out / "summary.json").read_text())["simulate"]
-    assert run["complete"] is False and 0 < run["steps"] < 11354
+    assert run["complete"] is False and 0 < run["steps"] < 200 * 1135
     assert (out / "timeseries.csv").is_file() and (out / "fields.npz").is_file()

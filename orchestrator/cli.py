@@ -1,8 +1,8 @@
 """The ``ssps`` command: ``ssps run SCENARIO.toml``, ``ssps reproduce``, ``ssps fmus build``.
 
 Exit status: 0 success, 2 bad input (message on stderr, nothing written), 1 a failure during
-the run (message on stderr; ``summary.json`` records it), 130 a simulation stopped by Ctrl-C
-(what was computed is kept, ``complete: false``).
+the run (message on stderr; ``summary.json`` records it), 130 a simulation or a sweep stopped
+by Ctrl-C (what was computed is kept, ``complete: false``).
 """
 from __future__ import annotations
 
@@ -51,7 +51,8 @@ def _run(args: argparse.Namespace) -> int:
     if "error" in summary:
         print(f"ssps: {scenario.name}: {summary['error']}", file=sys.stderr)
         return EXIT_FAILED
-    if summary.get("simulate", {}).get("complete") is False:
+    if False in (summary.get("simulate", {}).get("complete"),
+                 summary.get("sweep", {}).get("complete")):
         print(f"ssps: {scenario.name}: interrupted; what was computed is in {out}",
               file=sys.stderr)
         return EXIT_INTERRUPTED

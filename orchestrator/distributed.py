@@ -14,8 +14,11 @@ one, e.g. by ``ssps reproduce``, sweeps on a fresh ``LocalCluster``.
 """
 from __future__ import annotations
 
+import contextlib
 import logging
+import signal
 import sys
+import threading
 import time
 from contextvars import ContextVar
 from typing import Any, Callable, Sequence
@@ -27,6 +30,8 @@ CONNECT_TIMEOUT_s = 5.0        # to reach a scheduler and find a worker there [s
 LOCAL_WORKERS = 2
 
 Outcome = tuple[Any, "str | None"]
+# the error of the points that Ctrl-C kept from finishing (the others are kept)
+INTERRUPTED = "interrupted (Ctrl-C) before it finished"
 _active: ContextVar["Engine | None"] = ContextVar("sweep_engine", default=None)
 
 
@@ -59,14 +64,18 @@ class Engine:
 
     def map(self, fn: Callable, args: Sequence[tuple],
             progress: "PointsProgress") -> list[Outcome]:
-        """``fn(*a)`` for each ``a`` of ``args``, in order; exceptions become outcomes."""
+        """``fn(*a)`` for each ``a`` of ``args``, in order; exceptions become outcomes, and
+        Ctrl-C makes every point not yet finished an ``INTERRUPTED`` one."""
         outcomes: list[Outcome] = []
-        for a in args:
-            try:
-                outcomes.append((fn(*a), None))
-            except Exception as exc:
-                outcomes.append((None, failure(exc)))
-            progress.update(len(outcomes), sum(map(failed, outcomes)))
+        try:
+            for a in args:
+                try:
+                    outcomes.append((fn(*a), None))
+                except Exception as exc:
+                    outcomes.append((None, failure(exc)))
+                progress.update(len(outcomes), sum(map(failed, outcomes)))
+        except KeyboardInterrupt:
+            outcomes += [(None, INTERRUPTED)] * (len(args) - len(outcomes))
         return outcomes
 
 
@@ -84,9 +93,11 @@ class DaskEngine(Engine):
         if self.client is None:
             from distributed import Client, LocalCluster
 
-            self.cluster = LocalCluster(n_workers=LOCAL_WORKERS, threads_per_worker=1,
-                                        processes=True, host="127.0.0.1",
-                                        dashboard_address=None, silence_logs=logging.ERROR)
+            with _workers_ignore_ctrl_c():
+                self.cluster = LocalCluster(n_workers=LOCAL_WORKERS, threads_per_worker=1,
+                                            processes=True, host="127.0.0.1",
+                                            dashboard_address=None,
+                                            silence_logs=logging.ERROR)
             self.client = Client(self.cluster, set_as_default=False)
         return super().__enter__()
 
@@ -106,12 +117,16 @@ class DaskEngine(Engine):
         index = {f.key: i for i, f in enumerate(futures)}
         outcomes: list[Outcome | None] = [None] * len(futures)
         done = bad = 0
-        for future in as_completed(futures, loop=self.client.loop):
-            outcome = ((future.result(), None) if future.status == "finished"
-                       else (None, failure(future.exception())))
-            outcomes[index[future.key]] = outcome
-            done, bad = done + 1, bad + failed(outcome)
-            progress.update(done, bad)
+        try:
+            for future in as_completed(futures, loop=self.client.loop):
+                outcome = ((future.result(), None) if future.status == "finished"
+                           else (None, failure(future.exception())))
+                outcomes[index[future.key]] = outcome
+                done, bad = done + 1, bad + failed(outcome)
+                progress.update(done, bad)
+        except KeyboardInterrupt:
+            self.client.cancel([f for f, o in zip(futures, outcomes) if o is None])
+            outcomes = [(None, INTERRUPTED) if o is None else o for o in outcomes]
         return outcomes
 
 
@@ -137,6 +152,21 @@ def run_points(fn: Callable, args: Sequence[tuple], label: str) -> list[Outcome]
             return local.map(fn, args, progress)
     finally:
         progress.close()
+
+
+@contextlib.contextmanager
+def _workers_ignore_ctrl_c():
+    """SIGINT ignored while the LocalCluster starts its worker processes, which keep that
+    disposition: Ctrl-C at a terminal reaches the whole process group, and it is this process
+    that stops the sweep (keeping the finished points) and then closes the cluster."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _connect(address: str, timeout: float):

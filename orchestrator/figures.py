@@ -121,7 +121,8 @@ def sweep(summary: dict[str, Any], path: Path, title: str) -> None:
         else:
             ax.plot(values, [p["equilibrium"]["max_tension_N"] for p in points], "o-",
                     color=colour, label=group or None)
-        failed = [point_cells(keys, p)[0] for p in members if "error" in p]
+        failed = [point_cells(keys, p)[0] for p in members
+                  if p.get("error", "").startswith("no stable equilibrium")]
         for x in failed:
             ax.axvline(x, color=colour if group else "0.6", linestyle=":", linewidth=2)
         if failed:

@@ -124,6 +124,8 @@ def sweep_point(path: str, values: dict[str, Any], analysis: str) -> dict[str, A
         from orchestrator import simulate
 
         run = simulate.simulate(point, progress=False)   # the sweep draws its own bar
+        if not run.complete and run.error is None:
+            raise KeyboardInterrupt       # Ctrl-C stopped the run: stop the sweep too
         entry = {"simulate": simulate.summary(point, run)}
         if run.error:
             entry["error"] = run.error["message"]
@@ -150,8 +152,12 @@ def _sweep_entries(scenario: Scenario) -> list[dict[str, Any]]:
         scenario.name)
     entries = [{"value": value} | (result if error is None else {"error": error})
                for (value, _), (result, error) in zip(pairs, outcomes)]
+    stopped = sum(entry.get("error") == distributed.INTERRUPTED for entry in entries)
+    if stopped:
+        print(f"ssps: {scenario.name}: interrupted (Ctrl-C): {stopped} of {len(entries)} "
+              f"points not finished", file=sys.stderr)
     for entry in entries:
-        if "error" in entry:
+        if "error" in entry and entry["error"] != distributed.INTERRUPTED:
             print(f"ssps: {scenario.name}: "
                   f"{_point_label(scenario.sweep_keys(), entry['value'])}: {entry['error']}",
                   file=sys.stderr)
@@ -166,15 +172,19 @@ def _point_label(keys: list[str], value: Any) -> str:
 
 def _sweep_summary(scenario: Scenario, points: list[dict]) -> dict[str, Any]:
     """``summary["sweep"]``: ``parameters`` (the swept keys), then ``parameter`` and
-    ``values`` for one key or ``grid`` ({key: values}) for several, the analysis and the
-    points (each with its ``value``: a number, or a {key: value} table on a grid)."""
+    ``values`` for one key or ``grid`` ({key: values}) for several, the analysis, the points
+    (each with its ``value``: a number, or a {key: value} table on a grid) and ``complete``
+    (False when Ctrl-C stopped the sweep: the unfinished points' error says so)."""
     v, keys = scenario.values, scenario.sweep_keys()
     sweep: dict[str, Any] = {"parameters": keys}
     if v.get("sweep.grid"):
         sweep["grid"] = {k: list(xs) for k, xs in v["sweep.grid"].items()}
     else:
         sweep |= {"parameter": keys[0], "values": list(v["sweep.values"])}
-    return sweep | {"analysis": v["sweep.analysis"], "points": points}
+    from orchestrator.distributed import INTERRUPTED
+
+    complete = all(p.get("error") != INTERRUPTED for p in points)
+    return sweep | {"analysis": v["sweep.analysis"], "points": points, "complete": complete}
 
 
 def _run_sweep(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
@@ -184,7 +194,7 @@ def _run_sweep(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
     tables.write_sweep(sweep, out_dir / "sweep.csv")
     figures.sweep(sweep, out_dir / "sweep.png", scenario.description)
     out: dict[str, Any] = {"sweep": sweep}
-    if all("error" in p for p in sweep["points"]):
+    if sweep["complete"] and all("error" in p for p in sweep["points"]):
         out["error"] = f"no value of {', '.join(sweep['parameters'])} has a stable equilibrium"
     return out
 
@@ -208,7 +218,7 @@ def _run_simulation_sweep(scenario: Scenario, out_dir: Path) -> dict[str, Any]:
     figures_dynamics.angle_sweep(_angle_series(sweep), xlabel, out_dir / "amplitude_sweep.png",
                                  scenario.description)
     out: dict[str, Any] = {"sweep": sweep}
-    if all("error" in p for p in sweep["points"]):
+    if sweep["complete"] and all("error" in p for p in sweep["points"]):
         out["error"] = f"no point of {', '.join(sweep['parameters'])} ran to the end"
     return out
 

@@ -1,8 +1,14 @@
 """Sweeps on Dask distributed: the same table as serially, failed points reported with their
-value and error, and an unreachable scheduler as bad input with nothing written."""
+value and error, Ctrl-C keeping the finished points, and an unreachable scheduler as bad input
+with nothing written."""
 import json
 import logging
 import operator
+import os
+import signal
+import subprocess
+import sys
+import time
 
 import pytest
 from distributed import LocalCluster
@@ -87,3 +93,61 @@ def test_unreachable_scheduler_is_bad_input_and_writes_nothing(sweep_file, monke
     err = capsys.readouterr().err
     assert "--scheduler tcp://127.0.0.1:1: no Dask scheduler reachable within 2 s" in err, err
     assert not out.exists(), "nothing may be written before the scheduler is reached"
+
+
+def _interrupt_at_second(x):
+    if x == 2:
+        raise KeyboardInterrupt
+    return x
+
+
+def test_ctrl_c_keeps_the_finished_points_serially():
+    bar = distributed.PointsProgress("test", 3)
+    with distributed.Engine() as e:
+        outcomes = e.map(_interrupt_at_second, [(1,), (2,), (3,)], bar)
+    assert outcomes == [(1, None), (None, distributed.INTERRUPTED),
+                        (None, distributed.INTERRUPTED)], outcomes
+
+
+# Five one-orbit monolithic runs at LEO with the Fig. 16 δT, about 1 s each.
+SIMULATION_SWEEP = """[scenario]
+name = "amplitudes"
+kind = "sweep"
+[thermal]
+profile = "paper"
+[simulation]
+orbits = 1.0
+solver = "monolithic"
+[sweep]
+parameter = "thermal.amplitude"
+analysis = "simulate"
+values = [0.2, 0.4, 0.6, 0.8, 1.0]
+"""
+
+
+def test_ctrl_c_during_a_dask_sweep_stops_cleanly_and_keeps_what_was_computed(tmp_path):
+    """Ctrl-C at a terminal reaches the whole process group, the LocalCluster's workers too:
+    exit 130, no traceback, the finished points in the table and the others marked."""
+    path = tmp_path / "amplitudes.toml"
+    path.write_text(SIMULATION_SWEEP, encoding="utf-8")
+    out = tmp_path / "out"
+    process = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(path),
+                                "--out", str(out)], stderr=subprocess.PIPE, text=True,
+                               start_new_session=True)
+    seen, deadline = "", time.monotonic() + 120
+    while "1/5 points" not in seen and "2/5 points" not in seen \
+            and time.monotonic() < deadline and process.poll() is None:
+        seen += process.stderr.read(1)
+    os.killpg(process.pid, signal.SIGINT)
+    status, rest = process.wait(timeout=120), process.stderr.read()
+    err = seen + rest
+    assert status == 130, f"exit 128 + SIGINT: {err}"
+    assert "Traceback" not in err, err
+    assert "interrupted (Ctrl-C)" in err, err
+    sweep = json.loads((out / "summary.json").read_text())["sweep"]
+    assert sweep["complete"] is False
+    finished = [p for p in sweep["points"] if "error" not in p]
+    stopped = [p for p in sweep["points"] if p.get("error") == distributed.INTERRUPTED]
+    assert finished and stopped and len(finished) + len(stopped) == 5, sweep["points"]
+    rows = (out / "sweep.csv").read_text().splitlines()
+    assert len(rows) == 6 and sum("interrupted" in r for r in rows) == len(stopped), rows

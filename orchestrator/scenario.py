@@ -120,6 +120,8 @@ SCHEMA: dict[str, Key] = {
     "modes.count": Key(int, "1", "modes per definition", _at_least_one, default=10),
     "simulation.orbits": Key(float, "1", "run length in orbits", _positive, default=10.0),
     "simulation.step": Key(float, "s", "communication step", _positive, default=5.0),
+    "simulation.attitude_substep": Key(float, "s", "longest sub-step of the Attitude's "
+                                       "integrator (absent: the communication step)", _positive),
     "simulation.algorithm": Key(str, "", "co-simulation master algorithm", choices=ALGORITHMS,
                                 default="iterative"),
     "simulation.solver": Key(str, "", "cosim (the three FMUs) or monolithic (the components "

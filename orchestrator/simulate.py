@@ -55,6 +55,7 @@ def slave_parameters(scenario: Scenario) -> dict[str, dict[str, Any]]:
     v = scenario.values
     return ssps.parameters(scenario.physics(), {
         "step": v["simulation.step"], "rate_fraction": v["initial.rate_fraction"],
+        "attitude_substep": v.get("simulation.attitude_substep", v["simulation.step"]),
         "thermal_profile": v["thermal.profile"], "thermal_amplitude": v["thermal.amplitude"],
         "delta_T": v["thermal.delta_T"]})
 

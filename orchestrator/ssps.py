@@ -38,8 +38,9 @@ def parameters(physics, simulation: dict[str, Any]) -> dict[str, dict[str, Any]]
     """Per-slave parameters of a scenario [SI]: Table 1 from ``physics.params``, the orbit,
     the thermal profile and the initial Euler-angle rates (a fraction of the orbital rate).
 
-    ``simulation`` holds ``step`` [s], ``rate_fraction`` [1], ``thermal_profile``,
-    ``thermal_amplitude`` [1] and ``delta_T`` [K].
+    ``simulation`` holds ``step`` [s], ``attitude_substep`` [s] (the Attitude's longest
+    sub-step), ``rate_fraction`` [1], ``thermal_profile``, ``thermal_amplitude`` [1] and
+    ``delta_T`` [K].
     """
     p, orbit = physics.params, physics.orbit
     ix, iy, iz = p.rigid_inertia
@@ -53,7 +54,7 @@ def parameters(physics, simulation: dict[str, Any]) -> dict[str, dict[str, Any]]
                         "delta_T_constant": simulation["delta_T"]},
         "Attitude": {"Ixx": ix, "Iyy": iy, "Izz": iz, "roll_rate0": rate0,
                      "pitch_rate0": rate0, "yaw_rate0": rate0,
-                     "max_substep": simulation["step"]},
+                     "max_substep": simulation["attitude_substep"]},
         "Structure": structure,
     }
 

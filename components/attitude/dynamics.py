@@ -110,7 +110,7 @@ def converged(change: float, last: float, scale: float) -> bool:
 def newmark_step(euler, rates, accelerations, dt: float, inertia: np.ndarray, orbit_rate: float,
                  torque_B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One implicit Newmark step of ``dt`` [s]: θ̈ at the end of the step satisfies
-    θ̈ = F(θ, θ̇, τ) there, with τ [N m] held over the step.
+    θ̈ = F(θ, θ̇, τ) there, with τ [N m] the torque at the step's end.
 
     Solved by fixed-point iteration on θ̈, which contracts by about γ n dt + β (ω dt)² (≈ 3e-3
     at 5 s); it ends when the change is below 1e-13 of θ̈, or has stopped shrinking at the

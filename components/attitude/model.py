@@ -27,8 +27,10 @@ class Attitude(PortedComponent):
     """3-2-1 Euler angles of the rigid system relative to O, driven by gravity gradient and torque.
 
     The state is (θ, θ̇, θ̈) in 3-2-1 Euler angles, integrated by implicit Newmark (average
-    acceleration, the panel's scheme) in equal sub-steps of at most ``max_substep``; the torque
-    is held over a step and the equation is enforced at the end of each sub-step. The
+    acceleration, the panel's scheme) in equal sub-steps of at most ``max_substep``, the
+    equation enforced at the end of each sub-step; over a step the torque goes linearly from
+    the previous step's (at ``initialize``: the initial input) to the current input, as the
+    Structure ramps its inputs — with one sub-step, the torque at the step's end. The
     ``*_acceleration`` outputs are the state's θ̈ (no direct feedthrough of the inputs).
     """
 
@@ -64,6 +66,7 @@ class Attitude(PortedComponent):
             raise ValueError(f"max_substep = {p['max_substep']!r} s: must be > 0")
         self.inertia = np.diag(moments)
         self.theta = None      # (3, 3): rows θ [rad], θ̇ [rad/s], θ̈ [rad/s²]
+        self.torque_start = None  # (3,) [N m]: the torque at the start of the next step
 
     def _static_attrs(self) -> set[str]:
         return super()._static_attrs() | {"inertia"}
@@ -75,6 +78,7 @@ class Attitude(PortedComponent):
         acc = euler_angle_accelerations(np.array(euler, float), np.array(rates, float),
                                         self.inertia, self._orbit_rate(), self._torque())
         self.theta = np.array([euler, rates, acc], dtype=float)
+        self.torque_start = self._torque()
         self.time = float(t0)
 
     @property
@@ -95,10 +99,12 @@ class Attitude(PortedComponent):
         self._check_step(t, h)
         substeps = max(1, math.ceil(h / self.parameters["max_substep"] - 1e-12))
         theta, rate, acc = self.theta
-        for _ in range(substeps):
+        start, end = self.torque_start, self._torque()
+        for k in range(1, substeps + 1):
             theta, rate, acc = newmark_step(theta, rate, acc, h / substeps, self.inertia,
-                                            self._orbit_rate(), self._torque())
-        self.theta = np.array([theta, rate, acc])
+                                            self._orbit_rate(),
+                                            start + (end - start) * (k / substeps))
+        self.theta, self.torque_start = np.array([theta, rate, acc]), end
         self.time = float(t) + float(h)
 
     def outputs(self) -> dict[str, float]:

@@ -112,9 +112,8 @@ class AttitudeQuaternion(Attitude):
     A drop-in variant of ``Attitude`` (the same ports, parameters checks and outputs): the state
     is the quaternion q_BO and the inertial body rate omega_BI_B, advanced by classical RK4 in
     equal sub-steps of at most ``max_substep``. Over a step the torque goes linearly from the
-    torque of the previous step (at ``initialize``: the initial input) to the current input —
-    the trapezoidal treatment the default's Newmark scheme gives it — so a constant torque is
-    simply held. The Euler outputs are converted from the state; the ``*_acceleration``
+    torque of the previous step (at ``initialize``: the initial input) to the current input,
+    as in the default — so a constant torque is simply held. The Euler outputs are converted from the state; the ``*_acceleration``
     outputs are θ̈ = F(θ, θ̇, τ) at the end of the step with the step's end torque.
     """
 
@@ -123,7 +122,6 @@ class AttitudeQuaternion(Attitude):
     def __init__(self, **parameters):
         super().__init__(**parameters)
         self.y = None            # (7,): q_BO [1], omega_BI_B [rad/s]
-        self.torque_start = None  # (3,) [N m]: the torque at the start of the next step
 
     def initialize(self, t0: float = 0.0) -> None:
         p = self.parameters

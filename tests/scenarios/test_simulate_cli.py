@@ -1,6 +1,7 @@
 """`ssps run` on simulate scenarios: bad input before any step, failures and Ctrl-C keep what
 was computed."""
 import json
+import re
 import signal
 import subprocess
 import sys
@@ -85,10 +86,11 @@ def test_ctrl_c_stops_cleanly_and_keeps_what_was_computed(scenario, tmp_path):
     path = scenario(profile="constant", orbits=200, solver="monolithic")
     process = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(path),
                                 "--out", str(out)], stderr=subprocess.PIPE, text=True)
-    seen, deadline = "", time.monotonic() + 60
-    while "steps/s" not in seen and time.monotonic() < deadline:
-        seen += process.stderr.read(1)        # the progress bar: stepping has begun
-    time.sleep(1.0)
+    seen, deadline = "", time.monotonic() + 120
+    # the progress bar past half an orbit: stepping has begun (the compiled kernels loaded)
+    while time.monotonic() < deadline and not any(
+            float(x) > 0.5 for x in re.findall(r"(\d+\.\d+) orbits", seen)):
+        seen += process.stderr.read(1)
     process.send_signal(signal.SIGINT)
     assert process.wait(timeout=60) == 130, "interrupted: exit status 128 + SIGINT"
     run = json.loads((out / "summary.json").read_text())["simulate"]

@@ -26,8 +26,9 @@ def fmus(tmp_path_factory):
     return build_fmus(tmp_path_factory.mktemp("fmus"))
 
 
-def run(fmus, attitude_fmu=None):
-    sets = [f"simulation.orbits={ORBITS}", f"simulation.fmu_dir={str(fmus['Attitude'].parent)!r}"]
+def run(fmus, attitude_fmu=None, orbits=ORBITS, *extra):
+    sets = [f"simulation.orbits={orbits}", f"simulation.fmu_dir={str(fmus['Attitude'].parent)!r}",
+            *extra]
     if attitude_fmu is not None:
         sets.append(f"simulation.attitude_fmu={str(attitude_fmu)!r}")
     result = simulate(load(SCENARIO, sets), progress=False)
@@ -69,3 +70,19 @@ def test_swapped_attitude_fmu_follows_the_default_trajectory(fmus):
     assert np.all(difference < bound), \
         f"swapped Attitude differs by {difference} rad (bound {bound:.2e} rad)"
     assert np.all(difference > 0), "the swap must actually run the other integrator"
+
+
+@pytest.mark.slow
+def test_swapped_attitude_matches_the_default_to_1e8_over_one_orbit(fmus):
+    """The issue's bound, 1e-8 rad over one orbit, needs the default's own error below it.
+    Newmark is second order: the difference measured 2.5e-5 rad with the torque held over
+    sub-steps (first order; now ramped like the variant's), then 2.4e-8 rad at 1 s and
+    6.0e-9 rad at 0.5 s sub-steps (4 × per halving: it is the default's own error). So 0.5 s
+    attitude sub-steps, the communication step staying 5 s."""
+    substep = "simulation.attitude_substep=0.5"
+    default = run(fmus, None, 1.0, substep)
+    swapped = run(fmus, fmus["AttitudeQuaternion"], 1.0, substep)
+    difference = np.abs(angles(swapped) - angles(default)).max(axis=0)
+    print(f"one orbit, 0.5 s attitude sub-steps: swap difference per axis {difference} rad")
+    assert np.all(difference < 1e-8), f"swapped Attitude differs by {difference} rad"
+    assert np.abs(angles(default)).max() > 1e-3, "the run must move"

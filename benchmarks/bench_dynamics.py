@@ -1,10 +1,18 @@
 """Ten LEO orbits with the Fig. 16 δT (slack changing most steps): the monolithic solve and
-the co-simulation of the three FMUs (iterative Gauss-Seidel), measured in the same run.
+the co-simulation of the three FMUs (iterative, Gauss-Seidel, Jacobi), measured in the same run.
 Targets (issue 4): monolithic < 5 s, co-simulation within 1.5 × of it.
+
+This shared 2-core machine's speed drifts by ±30 % from hour to hour, so the run starts with a
+reference: the time of one band solve of the panel's step matrix (720 DOFs, half-bandwidth 50;
+~30 µs when the machine is quiet), which the time step does about three times a step.
 Run by hand: python benchmarks/bench_dynamics.py [orbits]"""
 import sys
 import time
 
+import numpy as np
+
+from components.banded import cho_solve_banded
+from components.structure.model import Structure
 from orchestrator.report import PAPER_SCENARIOS
 from orchestrator.scenario import load
 from orchestrator.simulate import simulate, summary
@@ -27,8 +35,28 @@ def measure(orbits: float, solver: str, algorithm: str = "iterative") -> dict:
     return {"wall": wall, **s}
 
 
+def reference_solve_us(repeats: int = 2000) -> float:
+    """Best-of-5 time [µs] of one band solve with the all-taut step matrix of a 5 s step."""
+    structure = Structure()
+    structure.initialize(0.0)
+    factor = structure.dynamics._initial_factor(5.0)[1]
+    b = np.ones((1, factor.shape[0]))
+    cho_solve_banded(factor, b)
+    best = np.inf
+    for _ in range(5):
+        started = time.perf_counter()
+        for _ in range(repeats):
+            cho_solve_banded(factor, b)
+        best = min(best, (time.perf_counter() - started) / repeats)
+    return best * 1e6
+
+
 if __name__ == "__main__":
     orbits = float(sys.argv[1]) if len(sys.argv) > 1 else 10.0
+    for solver in ("monolithic", "cosim"):      # compile the kernels and build the FMUs first
+        simulate(load(SCENARIO, ["simulation.orbits=0.01", f"simulation.solver={solver}"]),
+                 progress=False)
+    print(f"machine reference: one band solve {reference_solve_us():.1f} µs (quiet: ~30 µs)")
     print(f"{orbits} LEO orbits, Fig. 16 δT, step 5 s")
     mono = measure(orbits, "monolithic")
     cosim = measure(orbits, "cosim")

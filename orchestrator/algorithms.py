@@ -389,12 +389,21 @@ def step_count(t0: float, t_end: float, h: float) -> int:
     return n
 
 
+def ctrl_c(exc: BaseException) -> bool:
+    """Whether ``exc`` is Ctrl-C: a KeyboardInterrupt, or the SystemError a compiled (numba)
+    function turns it into when it lands during the call."""
+    return isinstance(exc, KeyboardInterrupt) or (
+        isinstance(exc, SystemError)
+        and any(isinstance(e, KeyboardInterrupt) for e in (exc.__cause__, exc.__context__)))
+
+
 @contextlib.contextmanager
-def _deferred_interrupt():
+def deferred_interrupt():
     """Turn the first Ctrl-C into a flag checked between steps; a second one interrupts now.
 
-    Only the main thread can own a signal handler; elsewhere a KeyboardInterrupt is caught by
-    the loop instead.
+    A step is never cut in the middle (an interrupt inside a compiled kernel would surface as
+    a SystemError). Only the main thread can own a signal handler; elsewhere a
+    KeyboardInterrupt is caught by the loop instead.
     """
     flag = {"set": False}
     if threading.current_thread() is not threading.main_thread():
@@ -472,7 +481,7 @@ class Master:
         started = clock.perf_counter()
         times, reports, error, stopped = [], [], None, False
         try:
-            with _deferred_interrupt() as interrupt:
+            with deferred_interrupt() as interrupt:
                 try:
                     self._initialize(exchange)
                     self._observe(times, self.t0, exchange.current)

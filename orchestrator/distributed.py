@@ -23,6 +23,7 @@ import time
 from contextvars import ContextVar
 from typing import Any, Callable, Sequence
 
+from orchestrator.algorithms import ctrl_c
 from orchestrator.scenario import Scenario, ScenarioError
 
 SERIAL = "none"                # --scheduler none: run the points in this process, in order
@@ -72,6 +73,8 @@ class Engine:
                 try:
                     outcomes.append((fn(*a), None))
                 except Exception as exc:
+                    if ctrl_c(exc):
+                        raise KeyboardInterrupt from None
                     outcomes.append((None, failure(exc)))
                 progress.update(len(outcomes), sum(map(failed, outcomes)))
         except KeyboardInterrupt:

@@ -21,7 +21,8 @@ from components.attitude.model import Attitude
 from components.environment.model import Environment
 from components.structure.model import Structure
 from orchestrator import ssps
-from orchestrator.algorithms import GaussSeidel, IterativeGaussSeidel, Jacobi, Master
+from orchestrator.algorithms import (GaussSeidel, IterativeGaussSeidel, Jacobi, Master,
+                                     ctrl_c, deferred_interrupt)
 from orchestrator.observers import Observer, Recorder, SumMonitor
 from orchestrator.progress import Progress
 from orchestrator.scenario import FMU_KEYS, Scenario, ScenarioError
@@ -205,17 +206,23 @@ def _monolithic(scenario, sys_: System, obs, s: Settings, on_step) -> Run:
             o.observe(t, outputs)
 
     try:
-        mono.initialize(0.0)
-        observe(0.0)
-        for k in range(s.steps):
-            mono.step(k * s.step, s.step)
-            steps = k + 1
-            observe(steps * s.step)
-            if on_step:
-                on_step(steps, s.steps, steps * s.step)
-        complete = True
+        with deferred_interrupt() as interrupt:
+            mono.initialize(0.0)
+            observe(0.0)
+            for k in range(s.steps):
+                mono.step(k * s.step, s.step)
+                steps = k + 1
+                observe(steps * s.step)
+                if on_step:
+                    on_step(steps, s.steps, steps * s.step)
+                if interrupt["set"]:
+                    break
+            complete = not interrupt["set"]
     except KeyboardInterrupt:
         pass
+    except SystemError as exc:                 # a second Ctrl-C inside a compiled kernel
+        if not ctrl_c(exc):
+            raise
     except (ValueError, RuntimeError) as exc:
         error = {"slave": "monolithic", "time_s": steps * s.step, "message": str(exc)}
     records: dict[str, np.ndarray] = {}

@@ -92,7 +92,9 @@ def test_ctrl_c_stops_cleanly_and_keeps_what_was_computed(scenario, tmp_path):
             float(x) > 0.5 for x in re.findall(r"(\d+\.\d+) orbits", seen)):
         seen += process.stderr.read(1)
     process.send_signal(signal.SIGINT)
-    assert process.wait(timeout=60) == 130, "interrupted: exit status 128 + SIGINT"
+    status = process.wait(timeout=60)
+    assert status == 130, f"interrupted: exit status 128 + SIGINT; stderr: " \
+        f"{(seen + process.stderr.read())[-2000:]}"
     run = json.loads((out / "summary.json").read_text())["simulate"]
     assert run["complete"] is False and 0 < run["steps"] < 200 * 1135
     assert (out / "timeseries.csv").is_file() and (out / "fields.npz").is_file()

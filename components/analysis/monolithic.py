@@ -21,6 +21,9 @@ from components.newmark import correct, predict
 from components.structure.model import Structure
 
 _AXES = ("roll", "pitch", "yaw")
+_TORQUES = tuple(f"torque_{ax}" for ax in "xyz")
+# the Structure's attitude inputs in the order of att.theta.T.ravel(): per axis θ, θ̇, θ̈
+_SIGNALS = tuple(f"{a}{s}" for a in _AXES for s in ("", "_rate", "_acceleration"))
 _INIT_PASSES = 100
 
 
@@ -38,7 +41,8 @@ class MonolithicSSPS:
         env.initialize(t0)
         e = env.outputs()
         att.set_inputs(orbit_rate=e["orbit_rate"])
-        st.set_inputs(orbit_rate=e["orbit_rate"], temperature_difference=e["temperature_difference"])
+        st.set_inputs(orbit_rate=e["orbit_rate"],
+                      temperature_difference=e["temperature_difference"])
         torque = None
         for _ in range(_INIT_PASSES):
             att.initialize(t0)
@@ -74,21 +78,20 @@ class MonolithicSSPS:
         dyn = st.dynamics
         theta_p, rate_p = predict(*att.theta, h)
         st.state, settled, a_theta, torque = dyn.step_coupled(
-            st.state, h, dyn.external_load(delta_T, *np.zeros((3, 3))), theta_p, rate_p,
-            np.diag(att.inertia), att.inputs["orbit_rate"], att.theta[2])
+            st.state, h, dyn.load(delta_T), theta_p, rate_p, np.diag(att.inertia),
+            att.inputs["orbit_rate"], att.theta[2])
         st.unsettled += not settled
         theta, rate = correct(theta_p, rate_p, a_theta, h)
         att.theta = np.array([theta, rate, a_theta])
         # values computed here are finite by construction: write the inputs without the port
         # checks, which would cost as much as the rest of the step
-        att.inputs.update({f"torque_{ax}": float(v) for ax, v in zip("xyz", torque)})
+        att.inputs.update(zip(_TORQUES, torque.tolist()))
         st.inputs["temperature_difference"] = float(delta_T)
-        st.inputs.update({f"{a}{suffix}": float(att.theta[row, i]) for i, a in enumerate(_AXES)
-                          for row, suffix in enumerate(("", "_rate", "_acceleration"))})
+        st.inputs.update(zip(_SIGNALS, att.theta.T.ravel().tolist()))
 
 
 def _attitude_signals(out: dict) -> dict:
-    return {f"{a}{s}": out[f"{a}{s}"] for a in _AXES for s in ("", "_rate", "_acceleration")}
+    return {name: out[name] for name in _SIGNALS}
 
 
 def _torques(out: dict) -> dict:

@@ -23,6 +23,7 @@ from components.structure.floating_frame import FloatingFrameModel
 from components.structure.params import StructureParams
 
 _AXES = ("roll", "pitch", "yaw")
+_ANGLE_INPUTS = tuple(tuple(f"{a}{s}" for a in _AXES) for s in ("", "_rate", "_acceleration"))
 _UNITS = {  # StructureParams field: (unit, description)
     "bus_mass": ("kg", "Bus mass m_b (a particle)"),
     "panel_mass": ("kg", "Panel mass m_p"),
@@ -113,8 +114,8 @@ class Structure(PortedComponent):
                                           "equilibrium_d"}
 
     def _angles(self, inputs: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return tuple(np.array([inputs[f"{a}{s}"] for a in _AXES])
-                     for s in ("", "_rate", "_acceleration"))
+        """(θ [rad], θ̇ [rad/s], θ̈ [rad/s²]) of ``inputs``."""
+        return tuple(np.array([inputs[name] for name in names]) for names in _ANGLE_INPUTS)
 
     def _load(self, inputs: dict) -> np.ndarray:
         return self.dynamics.external_load(inputs["temperature_difference"],

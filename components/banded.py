@@ -141,15 +141,15 @@ def band_rows(matrix: sp.spmatrix, order: np.ndarray, width: int) -> np.ndarray:
     return rows
 
 
-def band_form(matrix: sp.spmatrix, limit: float = _BANDED_LIMIT
+def band_form(matrix: sp.spmatrix, limit: float = _BANDED_LIMIT, orders=()
               ) -> tuple[np.ndarray, np.ndarray] | None:
-    """(rows, order): ``matrix`` permuted to the narrower of its natural and reverse
-    Cuthill–McKee orders, in the rows layout; None when that band is wider than ``limit``
-    times n (a sparse LU pays more there)."""
+    """(rows, order): ``matrix`` permuted to the narrowest of its natural order, reverse
+    Cuthill–McKee and the candidate ``orders``, in the rows layout; None when that band is
+    wider than ``limit`` times n (a sparse LU pays more there)."""
     matrix = sp.csr_matrix(matrix)
     n = matrix.shape[0]
     best = None
-    for order in (np.arange(n), reverse_cuthill_mckee(matrix, symmetric_mode=True)):
+    for order in (np.arange(n), reverse_cuthill_mckee(matrix, symmetric_mode=True), *orders):
         r, c = matrix[order][:, order].nonzero()
         width = int(np.max(np.abs(r - c))) if r.size else 0
         if best is None or width < best[0]:

@@ -155,7 +155,8 @@ class PanelDynamics:
                     + tethers)
             # the union of the patterns of M̃, K_p and K_free: one band holds them all
             pattern = abs(self.mass.sparse) + abs(self.model.K_p) + abs(self.stiff_free.sparse)
-            pattern_rows, order = band_form(pattern, limit=1.0)
+            pattern_rows, order = band_form(pattern, limit=1.0,
+                                            orders=self.model.mesh.geometric_orders())
             width = pattern_rows.shape[1] - 1
             self._steps[h] = kernel.StepData(
                 order, band_rows(self.mass.sparse, order, width), self.mass.coef,

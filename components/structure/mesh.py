@@ -33,10 +33,17 @@ class PanelMesh:
     n_dofs: int
     tether_index: np.ndarray     # (nx + 1, ny + 1, 2) mesh-node (i, j) of each tether node
     tether_w_dofs: np.ndarray    # (nx + 1, ny + 1) global w DOF of each tether node
+    dof_node: np.ndarray         # (n_dofs, 2) mesh-node (i, j) at which each DOF sits
 
     @property
     def n_elements(self) -> int:
         return len(self.element_dofs)
+
+    def geometric_orders(self) -> tuple[np.ndarray, np.ndarray]:
+        """The DOFs sorted by their node, row by row along x and along y: the orders of a
+        narrow band whatever the numbering (the pinned model numbers its shared w's first)."""
+        i, j, k = self.dof_node[:, 0], self.dof_node[:, 1], np.arange(self.n_dofs)
+        return np.lexsort((k, j, i)), np.lexsort((k, i, j))
 
     @property
     def tether_x(self) -> np.ndarray:
@@ -73,7 +80,11 @@ def build_mesh(params: StructureParams) -> PanelMesh:
     else:
         dofs, n_dofs, tether_w = _pinned_dofs(corner_i, corner_j, p // e, q // e, e, nx, ny)
         ti, tj = np.meshgrid(np.arange(nx + 1) * e, np.arange(ny + 1) * e, indexing="ij")
-    return PanelMesh(a, x, y, origin, dofs, int(n_dofs), np.stack([ti, tj], axis=-1), tether_w)
+    dof_node = np.empty((int(n_dofs), 2), dtype=int)
+    dof_node[dofs.reshape(-1, 4, DOFS_PER_NODE), 0] = corner_i[:, :, None]
+    dof_node[dofs.reshape(-1, 4, DOFS_PER_NODE), 1] = corner_j[:, :, None]
+    return PanelMesh(a, x, y, origin, dofs, int(n_dofs), np.stack([ti, tj], axis=-1), tether_w,
+                     dof_node)
 
 
 def _pinned_dofs(corner_i, corner_j, sub_i, sub_j, e, nx, ny):

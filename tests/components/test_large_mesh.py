@@ -60,3 +60,25 @@ def test_mesh_convergence_e_1_2_4():
         assert abs(rows[2][key] / rows[0][key] - 1.0) < 2e-2
     table = render_convergence(rows)
     assert table[0].startswith("| e | DOFs | yaw [Hz]") and len(table) == 2 + 3 + 5 + 2
+
+
+@pytest.mark.parametrize("params, bound", [
+    (dict(), 3 * 17), (dict(joints="pinned"), 9 * 16),
+    (dict(elements_per_subpanel=2, joints="pinned"), 9 * 31)],
+    ids=["continuous", "pinned", "pinned_e2"])
+def test_time_step_band_is_a_node_row_wide(params, bound):
+    """The time step factors a band: its half-bandwidth is about the DOFs of one row of nodes
+    (3 per node continuous; a pinned node holds the shared w and the corner rotations of up
+    to four sub-panels, 9 DOFs), whatever the DOF numbering (the pinned model numbers its
+    shared w's first: by that numbering alone the band would be 1,696 wide at 1,920 DOFs)."""
+    from components.structure.dynamics import PanelDynamics
+
+    model = build_model(StructureParams(**params), LEO_RATE)
+    dynamics = PanelDynamics(model, 0.01)
+    mesh = model.mesh
+    for element, (i, j) in zip(mesh.element_dofs, mesh.element_origin):
+        nodes = mesh.dof_node[element]
+        assert np.allclose(mesh.x_nodes[nodes[:, 0]].min(), i) and \
+            np.allclose(mesh.y_nodes[nodes[:, 1]].min(), j), "each DOF sits at its node"
+    width = dynamics._data(5.0).rows.shape[1] - 1
+    assert width <= bound, f"half-bandwidth {width} > {bound}"

@@ -63,11 +63,9 @@ class Exchange:
     ----------
     system : System
         A checked system.
-    observed : list[tuple[str, str]]
-        (slave, output) pairs observers read, besides the connection sources.
     """
 
-    def __init__(self, system: System, observed: list[tuple[str, str]]):
+    def __init__(self, system: System):
         self.slaves = system.slaves
         self.links = [_Link(c.source_slave, c.source_variable, c.target_slave,
                             c.target_variable, system.port(c.source).type == "Real")
@@ -77,15 +75,13 @@ class Exchange:
         needed = {name: dict() for name in self.slaves}   # ordered sets of output names
         for link in self.links:
             needed[link.source_slave][link.source_variable] = None
-        for slave, variable in observed:
-            needed[slave][variable] = None
         self.needed = {name: list(names) for name, names in needed.items()}
         self.current: Outputs = {}
         self.previous: Outputs | None = None
         self.scale = [0.0] * len(self.links)   # max |value| carried so far, per connection
 
     def read(self, name: str) -> dict[str, Any]:
-        """The outputs of slave ``name`` that connections or observers need."""
+        """The outputs of slave ``name`` that connections need."""
         return self.slaves[name].get_outputs(self.needed[name]) if self.needed[name] else {}
 
     def source_value(self, outputs: Outputs, i: int) -> Any:
@@ -475,8 +471,9 @@ class Master:
         n = step_count(self.t0, t_end, self.step)
         self.system.check()
         self.algorithm.check(self.system)
-        observed = [endpoint for o in self.observers for endpoint in o.start(self.system)]
-        exchange = Exchange(self.system, observed)
+        self._reads = {o: o.start(self.system) for o in self.observers}
+        self._plans: dict[tuple[int, ...], dict[str, list[str]]] = {}
+        exchange = Exchange(self.system)
         self._used = True
         started = clock.perf_counter()
         times, reports, error, stopped = [], [], None, False
@@ -484,14 +481,14 @@ class Master:
             with deferred_interrupt() as interrupt:
                 try:
                     self._initialize(exchange)
-                    self._observe(times, self.t0, exchange.current)
+                    self._observe(times, 0, self.t0, exchange.current)
                     for k in range(n):
                         outputs, report = self.algorithm.advance(
                             exchange, self.t0 + k * self.step, self.step)
                         exchange.advance(outputs)
                         reports.append(report)
                         t = self.t0 + (k + 1) * self.step
-                        self._observe(times, t, outputs)
+                        self._observe(times, k + 1, t, outputs)
                         if on_step is not None:
                             on_step(k + 1, n, t)
                         if interrupt["set"]:
@@ -548,10 +545,26 @@ class Master:
             outputs[name] = exchange.read(name)
         exchange.advance(outputs)
 
-    def _observe(self, times: list[float], t: float, outputs: Outputs) -> None:
+    def _observe(self, times: list[float], k: int, t: float, outputs: Outputs) -> None:
+        """Call the observers due at communication point ``k`` (``Observer.every``), after
+        reading what they need that the connections did not."""
         times.append(t)
-        for observer in self.observers:
-            observer.observe(t, outputs)
+        due = tuple(i for i, o in enumerate(self.observers) if k % o.every == 0)
+        plan = self._plans.get(due)
+        if plan is None:
+            wanted: dict[str, dict[str, None]] = {}
+            for i in due:
+                for slave, variable in self._reads[self.observers[i]]:
+                    if variable not in outputs.get(slave, {}):
+                        wanted.setdefault(slave, {})[variable] = None
+            plan = self._plans[due] = {slave: list(names) for slave, names in wanted.items()}
+        if plan:
+            outputs = {**outputs}
+            for slave, names in plan.items():
+                outputs[slave] = {**outputs.get(slave, {}),
+                                  **self.system.slaves[slave].get_outputs(names)}
+        for i in due:
+            self.observers[i].observe(t, outputs)
 
     def _records(self, count: int) -> dict[str, np.ndarray]:
         """Every observer's arrays, cut to the ``count`` times recorded completely."""

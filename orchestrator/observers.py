@@ -2,7 +2,7 @@
 
 The master calls ``start(system)`` once before initialisation (the observer names the outputs
 it reads, which the master then fetches), and ``observe(t, outputs)`` at t0 and after every
-step with {slave: {output: value}} of the current communication point.
+``every``-th step with {slave: {output: value}} of the current communication point.
 """
 from __future__ import annotations
 
@@ -25,7 +25,10 @@ def _resolved(system: System, endpoints: list[str]) -> list[tuple[str, str]]:
 
 
 class Observer(abc.ABC):
-    """Reads outputs; never sets anything."""
+    """Reads outputs; never sets anything. ``every``: communication steps between the points
+    it observes (t0 always); the master reads its outputs only then."""
+
+    every: int = 1
 
     @abc.abstractmethod
     def start(self, system: System) -> list[tuple[str, str]]:

@@ -82,13 +82,13 @@ def _algorithm(v: dict):
 
 
 class Fields(Observer):
-    """w [m] and tension [N] at every tether node, kept every ``every`` steps."""
+    """w [m] and tension [N] at every tether node, observed every ``every`` steps."""
 
     def __init__(self, nx: int, ny: int, every: int):
         self.every, self.shape = every, (nx + 1, ny + 1)
         self.names = [f"{q}[{i},{j}]" for q in ("w", "tension")
                       for i in range(nx + 1) for j in range(ny + 1)]
-        self.count, self.times, self.values = 0, [], []
+        self.times, self.values = [], []
         self._pick = operator.itemgetter(*self.names)
 
     def start(self, system: System) -> list[tuple[str, str]]:
@@ -97,10 +97,8 @@ class Fields(Observer):
         return [("Structure", name) for name in self.names]
 
     def observe(self, t: float, outputs: dict[str, dict[str, Any]]) -> None:
-        if self.count % self.every == 0:
-            self.times.append(t)
-            self.values.append(self._pick(outputs["Structure"]))
-        self.count += 1
+        self.times.append(t)
+        self.values.append(self._pick(outputs["Structure"]))
 
     def arrays(self) -> dict[str, np.ndarray]:
         return {}       # kept apart: they are not one value per recorded time
@@ -199,20 +197,21 @@ def _monolithic(scenario, sys_: System, obs, s: Settings, on_step) -> Run:
     started, steps, error, complete = time.perf_counter(), 0, None, False
     times = []
 
-    def observe(t):
+    def observe(k: int, t: float) -> None:
         outputs = mono.outputs()
         times.append(t)
         for o in obs:
-            o.observe(t, outputs)
+            if k % o.every == 0:
+                o.observe(t, outputs)
 
     try:
         with deferred_interrupt() as interrupt:
             mono.initialize(0.0)
-            observe(0.0)
+            observe(0, 0.0)
             for k in range(s.steps):
                 mono.step(k * s.step, s.step)
                 steps = k + 1
-                observe(steps * s.step)
+                observe(steps, steps * s.step)
                 if on_step:
                     on_step(steps, s.steps, steps * s.step)
                 if interrupt["set"]:

@@ -260,3 +260,25 @@ def test_fmu_slave_errors_carry_the_fmu_log(attitude_fmu):
         slave.terminate()
     with pytest.raises(SlaveError, match="no FMU file"):
         FMUSlave(attitude_fmu.parent / "Missing.fmu", "missing")
+
+
+class _Every(Recorder):
+    """A recorder observing every third communication point, counting the slave reads."""
+
+    every = 3
+
+
+def test_an_observer_every_k_steps_is_called_and_read_only_then(monkeypatch):
+    system = source_probe([], connections=(), order=("source",))
+    reads = []
+    slave = system.slaves["source"]
+    original = slave.get_outputs
+    monkeypatch.setattr(slave, "get_outputs",
+                        lambda names=None: reads.append(tuple(names or ())) or original(names))
+    sparse, dense = _Every(["source.y"]), Recorder(["source.steps"])
+    result = Master(system, Jacobi(), 0.5, observers=[sparse, dense]).run(5.0)
+    np.testing.assert_array_equal(sparse.times, [0.0, 1.5, 3.0, 4.5])
+    np.testing.assert_array_equal(dense.times, result.times)
+    assert len(result.times) == 11
+    with_y = [r for r in reads if "y" in r]
+    assert len(with_y) == 4, f"y is read at the 4 points the sparse observer sees: {reads}"

@@ -11,7 +11,6 @@ is part of the state, so that a restored state repeats a step bit for bit.
 """
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,7 +26,8 @@ from components.structure.floating_frame import N_ATTITUDE, FloatingFrameModel
 class PanelState:
     """δ [m, rad], δ̇ [m/s, rad/s], δ̈ [m/s², rad/s²] on the panel DOFs; ``factor``, the
     step matrix's factor state after the last step (h, U, slack mask, updates, P⁻¹[u; X]),
-    which the next step updates (None before the first)."""
+    which the next step updates (None before the first). The factor's arrays are never
+    written in place (a step makes new ones), so copies of a state share them."""
 
     d: np.ndarray
     v: np.ndarray
@@ -35,7 +35,10 @@ class PanelState:
     factor: tuple | None = None
 
     def copy(self) -> "PanelState":
-        return PanelState(self.d.copy(), self.v.copy(), self.a.copy(), copy.deepcopy(self.factor))
+        return PanelState(self.d.copy(), self.v.copy(), self.a.copy(), self.factor)
+
+    def __deepcopy__(self, memo) -> "PanelState":
+        return self.copy()
 
 
 class PanelDynamics:

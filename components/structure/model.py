@@ -20,6 +20,7 @@ from components.environment.orbit import CircularOrbit
 from components.ports import Port, PortedComponent
 from components.structure.dynamics import PanelDynamics, PanelState
 from components.structure.floating_frame import FloatingFrameModel
+from components.structure.newmark_kernel import OUTPUT_SCALARS
 from components.structure.params import StructureParams
 
 _AXES = ("roll", "pitch", "yaw")
@@ -178,9 +179,7 @@ class Structure(PortedComponent):
     @staticmethod
     @functools.cache
     def _output_names(shape: tuple[int, int]) -> tuple[str, ...]:
-        """Output names in the order of ``PanelDynamics.outputs``; the w and tension fields
-        row-major over the tether nodes."""
-        return ("torque_x", "torque_y", "torque_z", "max_tension", "slack_count",
-                "total_tether_force", "energy", "angular_momentum_x", "angular_momentum_y",
-                "angular_momentum_z") + tuple(f"{q}[{i},{j}]" for q in ("w", "tension")
-                                              for i in range(shape[0]) for j in range(shape[1]))
+        """Output names in the order of ``PanelDynamics.outputs`` (``OUTPUT_SCALARS``, then
+        the w and tension fields row-major over the tether nodes)."""
+        return OUTPUT_SCALARS + tuple(f"{q}[{i},{j}]" for q in ("w", "tension")
+                                      for i in range(shape[0]) for j in range(shape[1]))

@@ -27,6 +27,11 @@ from components.structure.tethers import is_taut, tether_tension, vertical_force
 _MAX_SLACK_ITERATIONS = 30
 _REFRESH = 2000        # rank-one updates of a factor before it is factorised afresh
 
+# the scalars at the head of ``panel_outputs``, in order; w and tension per tether follow
+OUTPUT_SCALARS = ("torque_x", "torque_y", "torque_z", "max_tension", "slack_count",
+                  "total_tether_force", "energy", "angular_momentum_x", "angular_momentum_y",
+                  "angular_momentum_z")
+
 # status of a step
 SETTLED, UNSETTLED, NOT_POSITIVE_DEFINITE, ATTITUDE_SINGULAR, ATTITUDE_DIVERGED = range(5)
 
@@ -105,13 +110,13 @@ def panel_energy(data: StepData, d, v, theta, theta_dot, load) -> float:
 
 @njit(cache=True)
 def panel_outputs(data: StepData, d, v, a, theta, theta_dot, load) -> np.ndarray:
-    """The Structure's outputs of a state, flat: torque (3) [N m], max tension [N], slack
-    count, total vertical tether force [N], energy [J], relative angular momentum M_θδ δ̇ (3)
-    [N m s], then w (m) [m] and tension (m) [N] at the tether nodes."""
+    """The Structure's outputs of a state, flat (``OUTPUT_SCALARS``): torque (3) [N m], max
+    tension [N], slack count, total vertical tether force [N], energy [J], relative angular
+    momentum M_θδ δ̇ (3) [N m s]; then w (m) [m] and tension (m) [N] at the tether nodes."""
     w = d[data.tether_dofs]
     tension = tether_tension(w, data.tether_k, data.tether_length, data.vertical_length)
     m = w.size
-    out = np.empty(10 + 2 * m)
+    out = np.empty(len(OUTPUT_SCALARS) + 2 * m)
     out[:3] = coupling_torque(data, d, v, a)
     out[3] = tension.max()
     out[4] = m - np.count_nonzero(is_taut(w))

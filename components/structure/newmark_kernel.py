@@ -47,6 +47,7 @@ class StepData(NamedTuple):
     free_coef: float             # K_free's rank-one term c_K u uᵀ
     free_u: np.ndarray
     tether_dofs: np.ndarray      # (m,)
+    tether_band: np.ndarray      # (m,) the tether DOFs' positions in the band order
     tether_k: np.ndarray         # (m,) vertical stiffness [N/m]
     tether_length: np.ndarray    # (m,) natural length l [m]
     vertical_length: float       # l_v [m]
@@ -160,11 +161,9 @@ def _rank_one(data: StepData, y_u: np.ndarray, y: np.ndarray) -> np.ndarray:
 def refactor(data: StepData, removed: np.ndarray) -> tuple[np.ndarray, bool]:
     """A fresh factor of S with the tethers ``removed`` (slack) taken out of the diagonal."""
     rows = data.rows.copy()
-    inverse = np.empty_like(data.order)
-    inverse[data.order] = np.arange(data.order.size)
     for t in range(removed.size):
         if removed[t]:
-            rows[inverse[data.tether_dofs[t]], 0] -= data.step_k[t]
+            rows[data.tether_band[t], 0] -= data.step_k[t]
     return cholesky_banded(rows)
 
 
@@ -180,9 +179,7 @@ def _factor(data: StepData, u, removed, updates, aux, want, coupled):
     if differ.size:
         ok = False
         if updates + differ.size <= _REFRESH:
-            inverse = np.empty_like(data.order)
-            inverse[data.order] = np.arange(data.order.size)
-            positions = inverse[data.tether_dofs[differ]]
+            positions = data.tether_band[differ]
             changes = np.where(want[differ], -data.step_k[differ], data.step_k[differ])
             new_u, ok = update_diagonal(u, positions, changes)
             updates += differ.size

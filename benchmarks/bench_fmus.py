@@ -157,9 +157,9 @@ def main(argv=None) -> None:
             if name == "Structure" and outputs is None:
                 changes = sum(a != b for a, b in zip(slack, slack[1:]))
                 notes.append(f"{label}: slack count {min(slack)}–{max(slack)}, changed in "
-                             f"{changes} of {steps} steps, {model.state.factor[3]} rank-one "
-                             f"updates of the factor since its last fresh factorisation "
-                             f"(direct run); initialisation FMU {fmu_init:.2f} s,"
+                             f"{changes} of {steps} steps, "
+                             f"{model.state.factor[1].size} tethers in the last "
+                             f"capacitance (direct run); initialisation FMU {fmu_init:.2f} s,"
                              f" direct {dir_init:.2f} s; one 5 s step costs {fm * 1e3:.2f} ms "
                              f"mean, {fmed * 1e3:.2f} ms median, {max(fmu_t) * 1e3:.1f} ms max "
                              f"through the FMU")

@@ -1,12 +1,10 @@
-"""Banded Cholesky with diagonal updates, compiled with numba: the panel's step matrix is
-narrow-banded (half bandwidth ~50 at 720 DOFs), a time loop solves it thousands of times and
-changes its diagonal (a tether going slack or taut) in most steps, and per-call overhead of
+"""Banded Cholesky, compiled with numba: the panel's step matrix is narrow-banded (half
+bandwidth ~50 at 720 DOFs), a time loop solves it thousands of times, and per-call overhead of
 LAPACK through scipy would dominate.
 
 Layout: a symmetric matrix A of half-bandwidth w, and its factor U (A = UᵀU, upper), are kept
 as rows (n, w + 1): rows[i, t] = U(i, i + t), so that every inner loop below runs over
-contiguous memory. A change of one diagonal entry is a rank-one update (or downdate) of U,
-O((n − k) w) instead of the O(n w²) of a new factorisation (Golub & Van Loan, §6.5.4).
+contiguous memory.
 """
 from __future__ import annotations
 
@@ -76,37 +74,6 @@ def cho_solve_banded(u: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True, fastmath=True)
-def update_diagonal(u: np.ndarray, positions: np.ndarray, changes: np.ndarray
-                    ) -> tuple[np.ndarray, bool]:
-    """The factor of UᵀU + Σ changes[j] e_p e_pᵀ (p = positions[j]) by one rank-one update
-    (change > 0) or downdate (change < 0) each; False if the result is not positive
-    definite. U's rows past the band's end must be zero (``band_form`` leaves them so)."""
-    n, w = u.shape[0], u.shape[1] - 1
-    u = u.copy()
-    x = np.zeros(n + w)                      # padded: every inner loop runs over w
-    for j in range(positions.size):
-        p, sigma = positions[j], 1.0 if changes[j] > 0.0 else -1.0
-        x[p] = math.sqrt(abs(changes[j]))
-        for i in range(p, n):
-            row = u[i]
-            xi, diagonal = x[i], row[0]
-            r2 = diagonal * diagonal + sigma * xi * xi
-            if not r2 > 0.0:
-                return u, False
-            r = math.sqrt(r2)
-            c, s = r / diagonal, xi / diagonal
-            inverse_c, sigma_s = diagonal / r, sigma * xi / diagonal
-            row[0] = r
-            x[i] = 0.0
-            tail, below = row[1:], x[i + 1:i + 1 + w]
-            for t in range(w):
-                rt = (tail[t] + sigma_s * below[t]) * inverse_c
-                below[t] = c * below[t] - s * rt
-                tail[t] = rt
-    return u, True
-
-
-@njit(cache=True, fastmath=True)
 def symmetric_band_matvec(a: np.ndarray, x: np.ndarray) -> np.ndarray:
     """A x for symmetric A in the rows layout: per row, the upper part as a dot product and
     its mirror image pushed down the band."""
@@ -125,6 +92,29 @@ def symmetric_band_matvec(a: np.ndarray, x: np.ndarray) -> np.ndarray:
         out_below = out[i + 1:i + 1 + w]
         for t in range(w):
             out_below[t] += tail[t] * xi
+    return out[:n].copy()
+
+
+@njit(cache=True, fastmath=True)
+def symmetric_band_matvec_pair(a: np.ndarray, x: np.ndarray, b: np.ndarray, y: np.ndarray
+                               ) -> np.ndarray:
+    """A x + B y for symmetric A, B of one band in the rows layout, in one pass."""
+    n, w = a.shape[0], a.shape[1] - 1
+    xp, yp = np.zeros(n + w), np.zeros(n + w)
+    xp[:n], yp[:n] = x, y
+    out = np.zeros(n + w)
+    for i in range(n):
+        row_a, row_b = a[i], b[i]
+        xi, yi = xp[i], yp[i]
+        tail_a, tail_b = row_a[1:], row_b[1:]
+        x_below, y_below = xp[i + 1:i + 1 + w], yp[i + 1:i + 1 + w]
+        acc = row_a[0] * xi + row_b[0] * yi
+        for t in range(w):
+            acc += tail_a[t] * x_below[t] + tail_b[t] * y_below[t]
+        out[i] += acc
+        out_below = out[i + 1:i + 1 + w]
+        for t in range(w):
+            out_below[t] += tail_a[t] * xi + tail_b[t] * yi
     return out[:n].copy()
 
 

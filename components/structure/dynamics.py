@@ -5,9 +5,11 @@
 Newmark average acceleration (``components.newmark``). Each step enforces the equation at its end,
 with the attitude inputs held at their end-of-step values, so a master that iterates the
 attitude to convergence reproduces the monolithic Newmark solution. The taut set is resolved
-inside each step (it must agree with the sign of w at the end of the step); a new taut set is
-solved by rank-one updates of the previous set's factor (``components.banded``), and that factor
-is part of the state, so that a restored state repeats a step bit for bit.
+inside each step (it must agree with the sign of w at the end of the step); a taut set is
+solved by Woodbury's identity from the all-slack step matrix, factored once per h, with the
+Cholesky factor of the capacitance updated per tether that changes state
+(``newmark_kernel``); that factor is part of the state, so that a restored state repeats a
+step bit for bit.
 """
 from __future__ import annotations
 
@@ -58,6 +60,7 @@ class PanelDynamics:
         self.load_tidal = model.load(0.0)[p]
         self.load_per_kelvin = model.load(1.0)[p] - self.load_tidal
         self._steps: dict[float, kernel.StepData] = {}
+        self._compliances: dict[float, kernel.Compliance] = {}
         self._mass_solve = None
 
     def internal_force(self, taut: np.ndarray, d: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -126,25 +129,29 @@ class PanelDynamics:
         factor = state.factor
         if factor is None or factor[0] != h:
             factor = self._initial_factor(h)
-        d, v, a, u, removed, updates, aux, a_theta, torque, status = kernel.panel_step(
-            self._data(h), state.d, state.v, state.a, h, load, *factor[1:], coupled, theta_p,
-            rate_p, inertia, orbit_rate, theta_ddot)
+        d, v, a, members, r_cap, f_cap, a_theta, torque, status = kernel.panel_step(
+            self._data(h), self._compliance(h), state.d, state.v, state.a, h, load,
+            *factor[1:], coupled, theta_p, rate_p, inertia, orbit_rate, theta_ddot)
         if status == kernel.NOT_POSITIVE_DEFINITE:
             raise ValueError(f"step h = {h!r} s: the step matrix lost positive definiteness")
         if status == kernel.ATTITUDE_SINGULAR:
             raise ValueError("step reaches pitch = ±π/2, where 3-2-1 Euler angles are singular")
         if status == kernel.ATTITUDE_DIVERGED:
             raise ValueError(f"step h = {h!r} s: the attitude rows do not converge")
-        return PanelState(d, v, a, (h, u, removed, updates, aux)), status, a_theta, torque
+        return PanelState(d, v, a, (h, members, r_cap, f_cap)), status, a_theta, torque
 
     def _initial_factor(self, h: float) -> tuple:
-        """The factor state of the all-taut step matrix of ``h`` [s]."""
-        data = self._data(h)
-        removed = np.zeros(data.tether_k.size, dtype=bool)
-        u, ok = kernel.refactor(data, removed)
-        if not ok:
-            raise ValueError(f"step h = {h!r} s: the step matrix is not positive definite")
-        return h, u, removed, 0, np.zeros((0, data.step_u.size))
+        """The factor state before a first step of ``h`` [s]: no tether in the capacitance."""
+        return h, np.zeros(0, dtype=np.int64), np.zeros((0, 0)), np.zeros((0, 8))
+
+    def _compliance(self, h: float) -> kernel.Compliance:
+        """The all-slack step matrix of ``h`` [s], factored, and its tether responses."""
+        if h not in self._compliances:
+            comp, ok = kernel.compliance(self._data(h))
+            if not ok:
+                raise ValueError(f"step h = {h!r} s: the step matrix is not positive definite")
+            self._compliances[h] = comp
+        return self._compliances[h]
 
     def _data(self, h: float) -> kernel.StepData:
         """The compiled step's data for a step of ``h`` [s] (h = 0: the forces only)."""
@@ -173,5 +180,7 @@ class PanelDynamics:
                 np.ascontiguousarray(self.coupling_columns(h).T),
                 np.ascontiguousarray(self.mass_coupling.T),
                 np.ascontiguousarray(-self.gyro_coupling.T),
-                np.ascontiguousarray(self.stiff_coupling.T))
+                np.ascontiguousarray(self.stiff_coupling.T),
+                np.ascontiguousarray((self.mass_coupling - GAMMA * h * self.gyro_coupling
+                                      + BETA * h * h * self.stiff_coupling).T))
         return self._steps[h]

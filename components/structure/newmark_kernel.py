@@ -3,13 +3,24 @@
     S(taut) δ̈ = f − C(taut) ṽ − K(taut) d̃ [− M_δθ θ̈ − G_δθ θ̇ − K_δθ θ],
     S = M̃ + γh C + βh² K,  C = β_R (K_p + K_t),  M̃ and K sparse plus the rank-one mass-centre term
 
-with the taut set iterated until it agrees with the sign of w at the end of the step. The step
-matrix is kept as a banded Cholesky factor of its sparse part (``components.banded``), updated
-by one rank-one update per tether that changes state, with Sherman–Morrison for the rank-one
-term. Coupled with the attitude (the monolithic solve), δ̈ = a₀ + B θ̈ with B = −S⁻¹ X,
-X = M_δθ + γh G_δθ + βh² K_δθ, the coupling torque is affine in θ̈ and the three attitude rows
-are solved by Newton (``coupled_attitude_acceleration``). Compiled with numba: at 720 DOFs the
-per-call overhead of numpy and scipy would be most of a step.
+with the taut set iterated until it agrees with the sign of w at the end of the step.
+
+A taut set changes in most steps, a few tethers at a time (5.5 a step on average in the Fig.
+16 run), each changing one diagonal entry of S. So S is never refactorised. Its sparse part
+with every tether slack, P₀, is factored once per h (banded Cholesky, ``components.banded``)
+together with its responses to a unit pull at each tether DOF, Z = P₀⁻¹ E (the
+``Compliance``). A taut set T then solves by Woodbury's identity,
+
+    P(T)⁻¹ = P₀⁻¹ − Z_T C⁻¹ Z_Tᵀ,   C = K_T⁻¹ + E_Tᵀ Z_T   (K_T: the tethers' share of S),
+
+with the dense Cholesky factor of the capacitance C kept from step to step: a tether going
+slack deletes its row and column, one going taut appends them, O(|T|²) each
+(``capacitance``). Sherman–Morrison adds the rank-one term.
+
+Coupled with the attitude (the monolithic solve), δ̈ = a₀ + B θ̈ with B = −S⁻¹ X,
+X = M_δθ + γh G_δθ + βh² K_δθ: the base keeps P₀⁻¹ X, the coupling torque is affine in θ̈ and
+the three attitude rows are solved by Newton (``coupled_attitude_acceleration``). Compiled with
+numba: at 720 DOFs the per-call overhead of numpy and scipy would be most of a step.
 """
 from __future__ import annotations
 
@@ -20,12 +31,11 @@ from numba import njit
 
 from components.attitude.dynamics import DIVERGED, SINGULAR, coupled_attitude_acceleration
 from components.banded import (cho_solve_banded, cholesky_banded, symmetric_band_matvec,
-                               update_diagonal)
+                               symmetric_band_matvec_pair)
 from components.newmark import BETA, GAMMA, correct, predict
 from components.structure.tethers import is_taut, tether_tension, vertical_force
 
 _MAX_SLACK_ITERATIONS = 30
-_REFRESH = 2000        # rank-one updates of a factor before it is factorised afresh
 
 # the scalars at the head of ``panel_outputs``, in order; w and tension per tether follow
 OUTPUT_SCALARS = ("torque_x", "torque_y", "torque_z", "max_tension", "slack_count",
@@ -62,6 +72,23 @@ class StepData(NamedTuple):
     mass_coupling: np.ndarray
     gyro_coupling: np.ndarray
     stiff_coupling: np.ndarray
+    torque_rows: np.ndarray      # (3, N) Y = M_θδ + γh G_θδ + βh² K_θδ: τ of an increment δ̈
+
+
+class Compliance(NamedTuple):
+    """P₀, S's sparse part with every tether slack, factored, and its responses that every
+    taut set reuses (one h)."""
+
+    u: np.ndarray        # banded Cholesky factor of P₀ (rows layout)
+    z: np.ndarray        # (m, N) Z_t = P₀⁻¹ e_t: the response to a unit pull at tether t
+    z_w: np.ndarray      # (m, m) W = Eᵀ P₀⁻¹ E: Z_t at the tether DOFs (symmetric)
+    z_u: np.ndarray      # (m,) u_S · Z_t, u_S the rank-one vector of S
+    z_y: np.ndarray      # (m, 3) Y Z_t
+    aux: np.ndarray      # (4, N) P₀⁻¹ [u_S; X]
+    aux_w: np.ndarray    # (4, m) aux at the tether DOFs
+    aux_u: np.ndarray    # (4,) u_S · aux
+    aux_y: np.ndarray    # (4, 3) (Y aux)ᵀ
+    border: np.ndarray   # (m, 8) per tether: aux_w (4), z_u, z_y (3): C's right-hand sides
 
 
 @njit(cache=True)
@@ -75,8 +102,8 @@ def internal_force(data: StepData, taut: np.ndarray, d: np.ndarray, v: np.ndarra
 def _panel_force(data: StepData, d: np.ndarray, v: np.ndarray) -> np.ndarray:
     """β_R K_p v + K_free d: the forces without tethers."""
     force = np.empty(d.size)
-    force[data.order] = (symmetric_band_matvec(data.damping_rows, v[data.order])
-                         + symmetric_band_matvec(data.stiffness_rows, d[data.order]))
+    force[data.order] = symmetric_band_matvec_pair(data.damping_rows, v[data.order],
+                                                   data.stiffness_rows, d[data.order])
     force += data.free_coef * np.dot(data.free_u, d) * data.free_u
     return force
 
@@ -151,15 +178,9 @@ def _solve(data: StepData, u: np.ndarray, rhs: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _rank_one(data: StepData, y_u: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """(P + c u uᵀ)⁻¹ b from y = P⁻¹ b (Sherman–Morrison)."""
-    sm = data.step_coef / (1.0 + data.step_coef * np.dot(data.step_u, y_u))
-    return y - y_u * (sm * np.dot(data.step_u, y))
-
-
-@njit(cache=True)
 def refactor(data: StepData, removed: np.ndarray) -> tuple[np.ndarray, bool]:
-    """A fresh factor of S with the tethers ``removed`` (slack) taken out of the diagonal."""
+    """A fresh factor of S's sparse part with the tethers ``removed`` (slack) taken out of
+    the diagonal, and whether it is positive definite."""
     rows = data.rows.copy()
     for t in range(removed.size):
         if removed[t]:
@@ -168,81 +189,279 @@ def refactor(data: StepData, removed: np.ndarray) -> tuple[np.ndarray, bool]:
 
 
 @njit(cache=True)
-def _factor(data: StepData, u, removed, updates, aux, want, coupled):
-    """The factor of the slack set ``want`` from that of ``removed`` (rank-one updates, or a
-    fresh factorisation after _REFRESH of them or a failed downdate), with ``aux`` the solutions
-    P⁻¹ [u; X] that the step needs; (u, removed, updates, aux, ok)."""
-    differ = np.flatnonzero(want != removed)
-    rows_needed = 4 if coupled else 1
-    if differ.size == 0 and aux.shape[0] >= rows_needed:
-        return u, removed, updates, aux, True
-    if differ.size:
-        ok = False
-        if updates + differ.size <= _REFRESH:
-            positions = data.tether_band[differ]
-            changes = np.where(want[differ], -data.step_k[differ], data.step_k[differ])
-            new_u, ok = update_diagonal(u, positions, changes)
-            updates += differ.size
-        if not ok:
-            new_u, ok = refactor(data, want)
-            updates = 0
-            if not ok:
-                return u, removed, updates, aux, False
-        u, removed = new_u, want.copy()
-    rhs = np.empty((rows_needed, data.step_u.size))
-    rhs[0] = data.step_u
-    if coupled:
-        rhs[1:] = data.fixed
-    return u, removed, updates, _solve(data, u, rhs), True
+def compliance(data: StepData) -> tuple[Compliance, bool]:
+    """The ``Compliance`` of the step matrix, and whether P₀ is positive definite."""
+    m, n = data.tether_dofs.size, data.step_u.size
+    u, ok = refactor(data, np.ones(m, dtype=np.bool_))
+    rhs = np.zeros((m + 4, n))
+    for t in range(m):
+        rhs[t, data.tether_dofs[t]] = 1.0
+    rhs[m] = data.step_u
+    rhs[m + 1:] = data.fixed
+    y = _solve(data, u, rhs) if ok else rhs
+    z, aux = y[:m].copy(), y[m:].copy()
+    z_w = np.empty((m, m))
+    for t in range(m):
+        z_w[t] = z[t][data.tether_dofs]
+    z_w = 0.5 * (z_w + z_w.T)                # symmetric to round-off; make it exactly so
+    aux_w = np.empty((4, m))
+    for c in range(4):
+        aux_w[c] = aux[c][data.tether_dofs]
+    z_u, z_y = z @ data.step_u, np.ascontiguousarray(z @ data.torque_rows.T)
+    border = np.empty((m, 8))
+    border[:, :4] = aux_w.T
+    border[:, 4] = z_u
+    border[:, 5:] = z_y
+    return Compliance(u, z, z_w, z_u, z_y, aux, aux_w, aux @ data.step_u,
+                      np.ascontiguousarray(aux @ data.torque_rows.T), border), ok
+
+
+@njit(cache=True, fastmath=True)
+def capacitance(data: StepData, comp: Compliance, members: np.ndarray, r: np.ndarray,
+                f: np.ndarray, taut: np.ndarray):
+    """(members, R, F, ok): the capacitance C = K_T⁻¹ + W[T, T] = RᵀR (R upper, rows and
+    columns in the order of ``members``) of the taut set ``taut``, and F = R⁻ᵀ B_T with B
+    the ``border`` columns, from those of the previous set. A member gone slack is deleted
+    (Givens rotations of the rows after it, applied to F too), a new one appended (a forward
+    solve), O(k²) each; ok False if C lost definiteness."""
+    keep = taut[members]
+    if np.all(keep) and members.size == np.count_nonzero(taut & (data.step_k > 0.0)):
+        return members, r, f, True
+    inside = np.zeros(taut.size, dtype=np.bool_)
+    inside[members] = True
+    new = np.flatnonzero(taut & ~inside & (data.step_k > 0.0))
+    size, width = members.size, f.shape[1]
+    cap = size + new.size
+    work = np.zeros((cap, cap))
+    work[:size, :size] = r
+    fw = np.zeros((cap, width))
+    fw[:size] = f
+    order = np.empty(cap, dtype=np.int64)
+    order[:size] = members
+    for j in range(size - 1, -1, -1):       # deletions, last first: positions stay valid
+        if keep[j]:
+            continue
+        x = work[j, j + 1:size].copy()
+        phi = fw[j].copy()
+        for i in range(j):                   # rows above: drop column j
+            for c in range(j, size - 1):
+                work[i, c] = work[i, c + 1]
+            work[i, size - 1] = 0.0
+        for i in range(j + 1, size):         # rows below: up one and left one
+            for c in range(i, size):
+                work[i - 1, c - 1] = work[i, c]
+            fw[i - 1] = fw[i]
+        work[size - 1, :size] = 0.0
+        for i in range(j, size - 1):
+            order[i] = order[i + 1]
+        size -= 1
+        # the rows after j: R₃ᵀR₃ + x xᵀ by Givens rotations (Golub & Van Loan §6.5.4);
+        # the same rotations carry F's rows, with row j's as the extra one
+        for i in range(j, size):
+            diagonal, xi = work[i, i], x[i - j]
+            rr = np.sqrt(diagonal * diagonal + xi * xi)
+            c, s, inverse_c = rr / diagonal, xi / diagonal, diagonal / rr
+            cos, sin = inverse_c, xi / rr
+            work[i, i] = rr
+            row, tail = work[i, i + 1:size], x[i + 1 - j:]
+            for col in range(size - i - 1):
+                value = (row[col] + s * tail[col]) * inverse_c
+                tail[col] = c * tail[col] - s * value
+                row[col] = value
+            fi = fw[i]
+            for col in range(width):
+                value = cos * fi[col] + sin * phi[col]
+                phi[col] = cos * phi[col] - sin * fi[col]
+                fi[col] = value
+    for t in new:                            # insertions: Rᵀ ρ = W[members, t]
+        column = np.empty(size)
+        for i in range(size):
+            column[i] = comp.z_w[t, order[i]]
+        for i in range(size):
+            column[i] /= work[i, i]
+            ci, row = column[i], work[i]
+            for col in range(i + 1, size):
+                column[col] -= row[col] * ci
+        pivot = comp.z_w[t, t] + 1.0 / data.step_k[t] - np.dot(column, column)
+        if not pivot > 0.0:
+            return members, r, f, False
+        diagonal = np.sqrt(pivot)
+        work[:size, size] = column
+        work[size, size] = diagonal
+        last = fw[size]
+        last[:] = comp.border[t]
+        for i in range(size):
+            ci, fi = column[i], fw[i]
+            for col in range(width):
+                last[col] -= ci * fi[col]
+        last /= diagonal
+        order[size] = t
+        size += 1
+    return order[:size].copy(), work[:size, :size].copy(), fw[:size].copy(), True
+
+
+@njit(cache=True, fastmath=True)
+def _forward(r: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """R⁻ᵀ b (R upper)."""
+    x = b.copy()
+    for i in range(x.size):
+        xi = x[i] / r[i, i]
+        x[i] = xi
+        row = r[i]
+        for j in range(i + 1, x.size):
+            x[j] -= row[j] * xi
+    return x
+
+
+@njit(cache=True, fastmath=True)
+def _back(r: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """R⁻¹ b (R upper)."""
+    x = b.copy()
+    for i in range(x.size - 1, -1, -1):
+        row = r[i]
+        acc = x[i]
+        for j in range(i + 1, x.size):
+            acc -= row[j] * x[j]
+        x[i] = acc / r[i, i]
+    return x
+
+
+@njit(cache=True, fastmath=True)
+def _rows_times(rows: np.ndarray, members: np.ndarray, coef: np.ndarray) -> np.ndarray:
+    """Σ_i coef_i rows[members_i]."""
+    out = np.zeros(rows.shape[1])
+    for i in range(members.size):
+        row, f = rows[members[i]], coef[i]
+        for j in range(out.size):
+            out[j] += f * row[j]
+    return out
+
+
+@njit(cache=True, fastmath=True)
+def _minus_rows(x: np.ndarray, rows: np.ndarray, coef: np.ndarray) -> np.ndarray:
+    """x − Σ_c coef_c rows[c] (a new array)."""
+    out = x.copy()
+    for c in range(coef.size):
+        row, f = rows[c], coef[c]
+        if f != 0.0:
+            for j in range(out.size):
+                out[j] -= f * row[j]
+    return out
+
+
+@njit(cache=True, fastmath=True)
+def _times(rows: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """rows @ x for a few long rows (3, N): a loop, cheaper than a BLAS call here."""
+    out = np.zeros(rows.shape[0])
+    for c in range(rows.shape[0]):
+        row, acc = rows[c], 0.0
+        for j in range(x.size):
+            acc += row[j] * x[j]
+        out[c] = acc
+    return out
+
+
+@njit(cache=True, fastmath=True)
+def _gram(f: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(Fᵀ F, Fᵀ b) of F (k, 8): the bilinear forms of C⁻¹ between the border columns and
+    with b (C = RᵀR, F = R⁻ᵀ B, b = R⁻ᵀ r)."""
+    width = f.shape[1]
+    ff, fb = np.zeros((width, width)), np.zeros(width)
+    for i in range(f.shape[0]):
+        fi, bi = f[i], b[i]
+        for c in range(width):
+            fb[c] += fi[c] * bi
+            for e in range(c, width):
+                ff[c, e] += fi[c] * fi[e]
+    for c in range(width):
+        for e in range(c):
+            ff[c, e] = ff[e, c]
+    return ff, fb
 
 
 @njit(cache=True)
-def panel_step(data: StepData, d, v, a, h, load, u, removed, updates, aux,
+def panel_step(data: StepData, comp: Compliance, d, v, a, h, load, members, r_cap, f_cap,
                coupled, theta_p, rate_p, inertia, orbit_rate, theta_ddot):
     """One Newmark step of ``h`` [s] under the end-of-step ``load`` [N].
 
+    (members, r_cap, f_cap): the capacitance of the last step's taut set (``capacitance``).
     Coupled: ``theta_p``, ``rate_p`` are the attitude predictors, ``theta_ddot`` the last θ̈
-    (Newton's start), ``inertia`` the principal moments [kg m²]. Returns (d, v, a, u, removed,
-    updates, aux, θ̈, torque, status): the factor state for the next step, and for a coupled
-    step θ̈ [rad/s²] and the coupling torque [N m] at its end.
+    (Newton's start), ``inertia`` the principal moments [kg m²]. Returns (d, v, a, members,
+    r_cap, f_cap, θ̈, torque, status): for a coupled step θ̈ [rad/s²] and the coupling
+    torque [N m] at its end.
     """
+    dofs = data.tether_dofs
     d_p, v_p = predict(d, v, a, h)
-    taut = is_taut(d_p[data.tether_dofs])
+    # the right-hand side without tethers, and each tether's pull k (β_R ṽ + d̃)
+    r_free = load - _panel_force(data, d_p, v_p)
+    if coupled:
+        # − G_δθ θ̇ − K_δθ θ = G_θδᵀ θ̇ − K_θδᵀ θ
+        r_free = _minus_rows(r_free, data.gyro_coupling, -rate_p)
+        r_free = _minus_rows(r_free, data.stiff_coupling, theta_p)
+    pull = data.tether_k * (data.rayleigh_beta * v_p[dofs] + d_p[dofs])
+    # the torque of the predictors: τ = −Y δ̈ − (G_θδ ṽ + K_θδ d̃)
+    tau_p = -(_times(data.gyro_coupling, v_p) + _times(data.stiff_coupling, d_p))
+    y = _solve(data, comp.u, r_free.reshape(1, -1))[0]        # P₀⁻¹ r_free
+    y_w, y_u, y_y = y[dofs], np.dot(data.step_u, y), _times(data.torque_rows, y)
+    w_p = d_p[dofs]
     a_theta, torque = theta_ddot.copy(), np.zeros(3)
     acc, d1, v1 = a, d, v
-    panel_force = _panel_force(data, d_p, v_p)
+    taut = is_taut(w_p)
+    c_s = data.step_coef
+    lam = np.zeros(4)        # δ̈ = y − Σ_c λ_c aux_c + Z_T coef, and g likewise in F
     for _ in range(_MAX_SLACK_ITERATIONS):
-        u, removed, updates, aux, ok = _factor(data, u, removed, updates, aux, ~taut, coupled)
+        members, r_cap, f_cap, ok = capacitance(data, comp, members, r_cap, f_cap, taut)
         if not ok:
-            return d, v, a, u, removed, updates, aux, a_theta, torque, NOT_POSITIVE_DEFINITE
-        rhs = load - _add_tethers(data, taut, d_p, v_p, panel_force)
+            return d, v, a, members, r_cap, f_cap, a_theta, torque, NOT_POSITIVE_DEFINITE
+        # every solution below is (a P₀⁻¹ vector) + Z_T (coefficients): the right-hand side
+        # r_free − E_T pull_T gives P₀⁻¹ of it = y + Z_T q, q = −pull_T, and
+        # P(T)⁻¹ b = P₀⁻¹ b − Z_T C⁻¹ (P₀⁻¹ b)_T; C⁻¹'s bilinear forms are dot products
+        # of forward solutions R⁻ᵀ b (the border's, F, kept with C)
+        q = -pull[members]
+        f0 = _forward(r_cap, y_w[members] + _rows_times(comp.z_w, members, q)[members])
+        ff, ff0 = _gram(f_cap, f0)
+        bq = _rows_times(comp.border, members, q)     # Bᵀ q: border 4 is u_S, 5–7 Y
+        x_u = y_u + bq[4] - ff0[4]               # u_S · x, x = P(T)⁻¹ r(T)
+        au_u = comp.aux_u[0] - ff[4, 0]          # u_S · P(T)⁻¹ u_S
+        s_x = c_s * x_u / (1.0 + c_s * au_u)     # Sherman–Morrison: a₀ = x − s_x au
+        lam[0] = s_x
         if coupled:
-            # − G_δθ θ̇ − K_δθ θ = G_θδᵀ θ̇ − K_θδᵀ θ
-            rhs += rate_p @ data.gyro_coupling - theta_p @ data.stiff_coupling
-        solved = _solve(data, u, rhs.reshape(1, -1))
-        a0 = _rank_one(data, aux[0], solved[0])
-        if coupled:
-            b = np.empty((a0.size, 3))        # B = −S⁻¹ X
+            # B_c = −(X_c − s_c au): Y B, and the torque affine in θ̈
+            t_matrix, s_c, au_y, x_y = np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3)
+            for e in range(3):
+                x_y[e] = y_y[e] + bq[5 + e] - ff0[5 + e]
+                au_y[e] = comp.aux_y[0, e] - ff[5 + e, 0]
             for c in range(3):
-                b[:, c] = -_rank_one(data, aux[0], aux[c + 1])
-            d0, v0 = correct(d_p, v_p, a0, h)
-            tau0 = coupling_torque(data, d0, v0, a0)
-            # the torque is affine in θ̈; T of the state increment (βh² B, γh B, B)
-            t_matrix = coupling_torque(data, BETA * h * h * b, GAMMA * h * b, b)
+                s_c[c] = c_s * (comp.aux_u[c + 1] - ff[4, c + 1]) / (1.0 + c_s * au_u)
+                for e in range(3):                              # −Y B_c
+                    t_matrix[e, c] = comp.aux_y[c + 1, e] - ff[5 + e, c + 1] - s_c[c] * au_y[e]
+            tau0 = tau_p - (x_y - s_x * au_y)
             a_theta, status = coupled_attitude_acceleration(
                 theta_p, rate_p, h, tau0, t_matrix, inertia[0], inertia[1], inertia[2],
                 orbit_rate, theta_ddot)
             if status == SINGULAR:
-                return d, v, a, u, removed, updates, aux, a_theta, torque, ATTITUDE_SINGULAR
+                return d, v, a, members, r_cap, f_cap, a_theta, torque, ATTITUDE_SINGULAR
             if status == DIVERGED:
-                return d, v, a, u, removed, updates, aux, a_theta, torque, ATTITUDE_DIVERGED
-            acc = a0 + b @ a_theta
+                return d, v, a, members, r_cap, f_cap, a_theta, torque, ATTITUDE_DIVERGED
             torque = tau0 + t_matrix @ a_theta
-        else:
-            acc = a0
+            # δ̈ = a₀ + Σ_c B_c θ̈_c
+            lam[0] = s_x - np.dot(a_theta, s_c)
+            lam[1:] = a_theta
+        g = f0.copy()
+        for i in range(g.size):
+            row = f_cap[i]
+            g[i] -= lam[0] * row[0] + lam[1] * row[1] + lam[2] * row[2] + lam[3] * row[3]
+        coef = q - _back(r_cap, g)
+        # the end-of-step w decides the taut set; the full δ̈ only once it has settled
+        acc_w = _minus_rows(y_w, comp.aux_w, lam) + _rows_times(comp.z_w, members, coef)
+        new_taut = is_taut(w_p + BETA * h * h * acc_w)
+        if not np.array_equal(new_taut, taut):
+            taut = new_taut
+            continue
+        acc = _minus_rows(y, comp.aux, lam) + _rows_times(comp.z, members, coef)
         d1, v1 = correct(d_p, v_p, acc, h)
-        new_taut = is_taut(d1[data.tether_dofs])
+        new_taut = is_taut(d1[dofs])             # the same set, but for round-off at w = 0
         if np.array_equal(new_taut, taut):
-            return d1, v1, acc, u, removed, updates, aux, a_theta, torque, SETTLED
+            return d1, v1, acc, members, r_cap, f_cap, a_theta, torque, SETTLED
         taut = new_taut
-    return d1, v1, acc, u, removed, updates, aux, a_theta, torque, UNSETTLED
+    return d1, v1, acc, members, r_cap, f_cap, a_theta, torque, UNSETTLED

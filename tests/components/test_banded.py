@@ -1,5 +1,5 @@
 """The compiled banded Cholesky against dense numpy on random symmetric positive definite band
-matrices: solves, rank-one updates and downdates of the diagonal, the band mat-vec, the band
+matrices: solves, the band mat-vecs, the band
 order and the rank-one (Sherman–Morrison) solver. Tolerances are a few hundred ulps of the
 condition numbers used (below 1e3), hence 1e-11 relative."""
 import numpy as np
@@ -7,7 +7,8 @@ import pytest
 import scipy.sparse as sp
 
 from components.banded import (band_form, band_rows, banded_solver, cho_solve_banded,
-                               cholesky_banded, symmetric_band_matvec, update_diagonal)
+                               cholesky_banded, symmetric_band_matvec,
+                               symmetric_band_matvec_pair)
 
 N, WIDTH = 60, 5
 TOLERANCE = 1e-11
@@ -47,35 +48,19 @@ def test_not_positive_definite_is_reported():
     assert not cholesky_banded(rows_of(a))[1]
 
 
-def test_diagonal_updates_and_downdates_match_a_fresh_factorisation():
-    """Many changes of single diagonal entries, up and down (a tether going taut and slack),
-    on one factor: it solves like the dense matrix with all of them applied."""
-    rng = np.random.default_rng(2)
-    a = random_band(rng)
-    u, _ = cholesky_banded(rows_of(a))
-    for _ in range(200):
-        positions = rng.choice(N, size=3, replace=False)
-        changes = rng.uniform(-0.5, 0.5, 3)
-        u, ok = update_diagonal(u, positions, changes)
-        assert ok
-        a[positions, positions] += changes
-    b = rng.standard_normal((1, N))
-    assert relative(cho_solve_banded(u, b), np.linalg.solve(a, b.T).T) < TOLERANCE
-
-
-def test_a_downdate_that_loses_definiteness_is_reported():
-    rng = np.random.default_rng(3)
-    a = random_band(rng)
-    u, _ = cholesky_banded(rows_of(a))
-    _, ok = update_diagonal(u, np.array([10]), np.array([-2.0 * a[10, 10]]))
-    assert not ok
-
-
 def test_symmetric_band_matvec_matches_dense():
     rng = np.random.default_rng(4)
     a = random_band(rng)
     x = rng.standard_normal(N)
     assert relative(symmetric_band_matvec(rows_of(a), x), a @ x) < TOLERANCE
+
+
+def test_symmetric_band_matvec_pair_matches_dense():
+    rng = np.random.default_rng(8)
+    a, b = random_band(rng), random_band(rng)
+    x, y = rng.standard_normal(N), rng.standard_normal(N)
+    assert relative(symmetric_band_matvec_pair(rows_of(a), x, rows_of(b), y), a @ x + b @ y) \
+        < TOLERANCE
 
 
 def test_band_form_finds_the_band_of_a_shuffled_matrix():

@@ -74,28 +74,6 @@ def cho_solve_banded(u: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True, fastmath=True)
-def symmetric_band_matvec(a: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """A x for symmetric A in the rows layout: per row, the upper part as a dot product and
-    its mirror image pushed down the band."""
-    n, w = a.shape[0], a.shape[1] - 1
-    xp = np.zeros(n + w)                     # padded: every inner loop runs over w
-    xp[:n] = x
-    out = np.zeros(n + w)
-    for i in range(n):
-        row = a[i]
-        xi = xp[i]
-        tail, x_below = row[1:], xp[i + 1:i + 1 + w]
-        acc = row[0] * xi
-        for t in range(w):
-            acc += tail[t] * x_below[t]
-        out[i] += acc
-        out_below = out[i + 1:i + 1 + w]
-        for t in range(w):
-            out_below[t] += tail[t] * xi
-    return out[:n].copy()
-
-
-@njit(cache=True, fastmath=True)
 def symmetric_band_matvec_pair(a: np.ndarray, x: np.ndarray, b: np.ndarray, y: np.ndarray
                                ) -> np.ndarray:
     """A x + B y for symmetric A, B of one band in the rows layout, in one pass."""
@@ -116,6 +94,27 @@ def symmetric_band_matvec_pair(a: np.ndarray, x: np.ndarray, b: np.ndarray, y: n
         for t in range(w):
             out_below[t] += tail_a[t] * xi + tail_b[t] * yi
     return out[:n].copy()
+
+
+@njit(cache=True, fastmath=True)
+def symmetric_band_quadratic_pair(a: np.ndarray, x: np.ndarray, b: np.ndarray, y: np.ndarray
+                                  ) -> tuple[float, float]:
+    """(xᵀA x, yᵀB y) for symmetric A, B of one band in the rows layout, in one pass:
+    Σ_i x_i (a_ii x_i + 2 Σ_t a_i,i+t x_i+t)."""
+    n, w = a.shape[0], a.shape[1] - 1
+    xp, yp = np.zeros(n + w), np.zeros(n + w)
+    xp[:n], yp[:n] = x, y
+    qa = qb = 0.0
+    for i in range(n):
+        row_a, row_b = a[i], b[i]
+        x_below, y_below = xp[i + 1:i + 1 + w], yp[i + 1:i + 1 + w]
+        acc_a = acc_b = 0.0
+        for t in range(w):
+            acc_a += row_a[t + 1] * x_below[t]
+            acc_b += row_b[t + 1] * y_below[t]
+        qa += xp[i] * (row_a[0] * xp[i] + 2.0 * acc_a)
+        qb += yp[i] * (row_b[0] * yp[i] + 2.0 * acc_b)
+    return qa, qb
 
 
 def band_rows(matrix: sp.spmatrix, order: np.ndarray, width: int) -> np.ndarray:

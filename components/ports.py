@@ -10,7 +10,7 @@ import copy
 import functools
 import math
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Iterable
 
 CAUSALITIES = ("parameter", "input", "output")
 TYPES = {"Real": float, "Integer": int, "String": str}
@@ -63,6 +63,11 @@ class Port:
         return value
 
 
+def pick(values: dict[str, Any], names: Iterable[str] | None) -> dict[str, Any]:
+    """``values`` restricted to ``names`` (all of them if None)."""
+    return values if names is None else {name: values[name] for name in names}
+
+
 class PortedComponent(abc.ABC):
     """Base of the three components: parameters and inputs checked against ``PORTS``.
 
@@ -109,8 +114,9 @@ class PortedComponent(abc.ABC):
         self.inputs.update(self._checked("input", values, fill=False))
 
     @abc.abstractmethod
-    def outputs(self) -> dict[str, Any]:
-        """Current values of every output port, valid from ``initialize`` on."""
+    def outputs(self, names: Iterable[str] | None = None) -> dict[str, Any]:
+        """Current values of the output ports ``names`` (every one if None), valid from
+        ``initialize`` on."""
 
     @abc.abstractmethod
     def initialize(self, t0: float = 0.0) -> None:

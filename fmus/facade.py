@@ -13,7 +13,9 @@ physics and no variable list of its own. Lifecycle, as FMI 2 co-simulation sees 
 - ``exitInitializationMode`` keeps the component built from the current values, or constructs
   it (as above) if none was or something changed since, so every output is valid at ``t0``
   [s], and logs the error of a failed construction;
-- ``doStep`` sets the inputs, calls ``step(t, h)`` and caches the outputs.
+- ``doStep`` sets the inputs and calls ``step(t, h)``; a get after it computes the outputs it
+  asks for (``outputs(names)``), once per step: a master reading 5 of the Structure's 486
+  outputs pays for those 5.
 
 A ``ValueError`` or ``RuntimeError`` of the component (non-finite input, non-physical
 parameter, …) is logged with status ``fmi2Error`` and its message, and no Python exception
@@ -87,6 +89,8 @@ class ComponentSlave(Fmi2Slave):
         self._built_from: tuple | None = None      # what the last construction was built from
         self._output_names = frozenset(p.name for p in self.component.ports("output"))
         self._checked_model = None                 # the model whose output names were checked
+        self._fresh: set[str] | None = None        # outputs current since the last step
+        #                                            (None: all of them)
         for port in self.component.PORTS:
             self.register_variable(self._variable(port))
         # value reference -> name, per type: the fast path of get_real / get_integer
@@ -123,6 +127,18 @@ class ComponentSlave(Fmi2Slave):
                                    f"{missing[0]!r}): build the FMU for these parameters")
             self._checked_model = self.model
         self.values.update(outputs)
+        self._fresh = None
+
+    def _refresh(self, names) -> None:
+        """Compute the outputs among ``names`` that the model has not given since its last
+        step."""
+        fresh = self._fresh
+        if fresh is None:
+            return
+        missing = [n for n in names if n not in fresh and n in self._output_names]
+        if missing:
+            self.values.update(self.model.outputs(missing))
+            fresh.update(missing)
 
     def setup_experiment(self, start_time: float, stop_time, tolerance) -> None:
         """Remember the start time ``t0`` [s] for ``initialize``."""
@@ -157,6 +173,7 @@ class ComponentSlave(Fmi2Slave):
         except (ValueError, RuntimeError) as error:
             self.model, self.init_error = None, error
             self.values.update({p.name: p.start for p in self.component.ports("output")})
+            self._fresh = None
             return error
         self.init_error = None
         return None
@@ -182,7 +199,9 @@ class ComponentSlave(Fmi2Slave):
         type, as pythonfmu's own getters raise)."""
         names, values = self._names_of[kind], self.values
         try:
-            return [cast(values[names[vr]]) for vr in vrs]
+            wanted = [names[vr] for vr in vrs]
+            self._refresh(wanted)
+            return [cast(values[name]) for name in wanted]
         except KeyError:
             bad = next(vr for vr in vrs if vr not in names)
             raise TypeError(f"Variable with valueReference={bad} is not of type {kind}!") \
@@ -190,6 +209,7 @@ class ComponentSlave(Fmi2Slave):
 
     def get_string(self, vrs):
         self._outputs_current()
+        self._refresh(self._output_names)
         return super().get_string(vrs)
 
     def exit_initialization_mode(self) -> None:
@@ -207,7 +227,7 @@ class ComponentSlave(Fmi2Slave):
                 raise RuntimeError(f"the component was not initialised ({self.init_error})")
             self.model.set_inputs(**self._values_of("input"))
             self.model.step(current_time, step_size)
-            self._cache_outputs()
+            self._fresh = set()
         except (ValueError, RuntimeError) as error:
             self._fail(f"doStep at t = {current_time!r} s", error)
             return False
@@ -222,6 +242,7 @@ class ComponentSlave(Fmi2Slave):
         if state["model"] is not None:
             self.model.set_state(state["model"])
         self.values = dict(state["values"])
+        self._fresh = None if self.model is None else set()   # outputs of the restored state
 
     @staticmethod
     def _fmu_state_to_bytes(state: dict) -> bytes:

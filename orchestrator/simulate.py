@@ -192,17 +192,24 @@ def _monolithic(scenario, sys_: System, obs, s: Settings, on_step) -> Run:
     sys_.check()
     params = sys_.parameters
     mono = MonolithicSSPS(*(COMPONENTS[n](**params[n]) for n in ssps.SLAVES))
-    for o in obs:
-        o.start(sys_)
+    reads = [o.start(sys_) for o in obs]
     started, steps, error, complete = time.perf_counter(), 0, None, False
     times = []
+    plans: dict[tuple[int, ...], dict[str, list[str]]] = {}
 
     def observe(k: int, t: float) -> None:
-        outputs = mono.outputs()
+        due = tuple(i for i, o in enumerate(obs) if k % o.every == 0)
+        if due not in plans:           # the outputs that the observers due at k read
+            plan: dict[str, list[str]] = {}
+            for i in due:
+                for slave, name in reads[i]:
+                    if name not in plan.setdefault(slave, []):
+                        plan[slave].append(name)
+            plans[due] = plan
+        outputs = mono.outputs(plans[due])
         times.append(t)
-        for o in obs:
-            if k % o.every == 0:
-                o.observe(t, outputs)
+        for i in due:
+            obs[i].observe(t, outputs)
 
     try:
         with deferred_interrupt() as interrupt:

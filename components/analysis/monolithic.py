@@ -54,10 +54,13 @@ class MonolithicSSPS:
             torque = new
             att.set_inputs(**torque)
 
-    def outputs(self) -> dict[str, dict]:
-        """{component name: its outputs}."""
-        return {type(c).__name__: c.outputs()
-                for c in (self.environment, self.attitude, self.structure)}
+    def outputs(self, names: dict[str, list[str]] | None = None) -> dict[str, dict]:
+        """{component name: its outputs}; with ``names``, {component: those outputs} only."""
+        components = {type(c).__name__: c
+                      for c in (self.environment, self.attitude, self.structure)}
+        if names is None:
+            return {name: c.outputs() for name, c in components.items()}
+        return {name: components[name].outputs(wanted) for name, wanted in names.items()}
 
     def step(self, t: float, h: float) -> None:
         """Advance all three from ``t`` to ``t + h`` [s] in equal coupled sub-steps."""
@@ -78,7 +81,7 @@ class MonolithicSSPS:
         dyn = st.dynamics
         theta_p, rate_p = predict(*att.theta, h)
         st.state, settled, a_theta, torque = dyn.step_coupled(
-            st.state, h, dyn.load(delta_T), theta_p, rate_p, np.diag(att.inertia),
+            st.state, h, dyn.load(delta_T), theta_p, rate_p, att.principal_moments,
             att.inputs["orbit_rate"], att.theta[2])
         st.unsettled += not settled
         theta, rate = correct(theta_p, rate_p, a_theta, h)

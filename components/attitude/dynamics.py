@@ -65,20 +65,51 @@ def euler_angle_accelerations(euler, euler_rates, inertia: np.ndarray, orbit_rat
 
 
 @njit(cache=True)
+def _orbital_frame_in_B(euler, euler_rates):
+    """(c2, c3, ω_BO): columns 2 and 3 of [BO] = R1(roll) R2(pitch) R3(yaw) [1] and
+    ω_BO = E(θ) θ̇ [rad/s] in B, on scalars."""
+    roll, pitch, yaw = euler
+    droll, dpitch, dyaw = euler_rates
+    sr, cr, sp, cp = math.sin(roll), math.cos(roll), math.sin(pitch), math.cos(pitch)
+    sy, cy = math.sin(yaw), math.cos(yaw)
+    c2 = (cp * sy, cr * cy + sr * sp * sy, -sr * cy + cr * sp * sy)
+    c3 = (-sp, sr * cp, cr * cp)
+    return c2, c3, (droll - dyaw * sp, dpitch * cr + dyaw * sr * cp,
+                    -dpitch * sr + dyaw * cr * cp)
+
+
+@njit(cache=True)
+def _jacobi(c2, c3, omega_bo, jx, jy, jz, orbit_rate) -> float:
+    """E = ½ ω_BOᵀ J ω_BO + (3/2) n² c3ᵀ J c3 − ½ n² c2ᵀ J c2 [J], principal J."""
+    n2 = orbit_rate * orbit_rate
+    bx, by, bz = omega_bo
+    return (0.5 * (jx * bx * bx + jy * by * by + jz * bz * bz)
+            + 1.5 * n2 * (jx * c3[0] ** 2 + jy * c3[1] ** 2 + jz * c3[2] ** 2)
+            - 0.5 * n2 * (jx * c2[0] ** 2 + jy * c2[1] ** 2 + jz * c2[2] ** 2))
+
+
+@njit(cache=True)
+def attitude_invariants(euler, euler_rates, jx, jy, jz, orbit_rate) -> np.ndarray:
+    """(Jacobi integral [J], J ω_BI (3) [N m s]) of the angles θ [rad] and rates θ̇ [rad/s]:
+    the Attitude's energy and angular momentum outputs, compiled (they are read every step)."""
+    c2, c3, omega_bo = _orbital_frame_in_B(euler, euler_rates)
+    n = orbit_rate
+    out = np.empty(4)
+    out[0] = _jacobi(c2, c3, omega_bo, jx, jy, jz, n)
+    out[1] = jx * (omega_bo[0] - n * c2[0])       # ω_BI = ω_BO + ω_OI, ω_OI = −n c2
+    out[2] = jy * (omega_bo[1] - n * c2[1])
+    out[3] = jz * (omega_bo[2] - n * c2[2])
+    return out
+
+
+@njit(cache=True)
 def angle_accelerations(euler, euler_rates, jx, jy, jz, orbit_rate, torque_B):
     """``euler_angle_accelerations`` compiled, on scalars (the inner loop of every attitude
     step); NaN at the 3-2-1 singularity."""
     roll, pitch, yaw = euler
     droll, dpitch, dyaw = euler_rates
     sr, cr, sp, cp = math.sin(roll), math.cos(roll), math.sin(pitch), math.cos(pitch)
-    sy, cy = math.sin(yaw), math.cos(yaw)
-    # columns 2 and 3 of [BO] = R1(roll) R2(pitch) R3(yaw)
-    c2 = (cp * sy, cr * cy + sr * sp * sy, -sr * cy + cr * sp * sy)
-    c3 = (-sp, sr * cp, cr * cp)
-    # ω_BO = E θ̇
-    bx = droll - dyaw * sp
-    by = dpitch * cr + dyaw * sr * cp
-    bz = -dpitch * sr + dyaw * cr * cp
+    c2, c3, (bx, by, bz) = _orbital_frame_in_B(euler, euler_rates)
     n = orbit_rate
     ox, oy, oz = -n * c2[0], -n * c2[1], -n * c2[2]
     wx, wy, wz = bx + ox, by + oy, bz + oz
@@ -157,16 +188,18 @@ def _newmark_step(euler, rates, accelerations, dt, jx, jy, jz, orbit_rate, torqu
 
 
 def jacobi_integral(x: np.ndarray, inertia: np.ndarray, orbit_rate: float) -> float:
-    """E = ½ omega_BOᵀ J omega_BO + (3/2) n² c3ᵀ J c3 − ½ n² c2ᵀ J c2 [J].
+    """E = ½ omega_BOᵀ J omega_BO + (3/2) n² c3ᵀ J c3 − ½ n² c2ᵀ J c2 [J] of the state x.
 
     Conserved by the torque-free motion in the uniformly rotating orbital frame; c2 = [BO] e_y.
+    Principal axes: ValueError if ``inertia`` [kg m²] is not diagonal.
     """
+    inertia = np.asarray(inertia, dtype=float)
+    if np.any(inertia != np.diag(np.diag(inertia))):
+        raise ValueError("jacobi_integral: the inertia must be principal (diagonal)")
     dcm = dcm_BO(x[:3])
     omega_BO = x[3:] - frame_rate_B(dcm, orbit_rate)
-    c2, c3 = dcm[:, 1], dcm[:, 2]
-    n2 = orbit_rate ** 2
-    return float(0.5 * omega_BO @ inertia @ omega_BO + 1.5 * n2 * c3 @ inertia @ c3
-                 - 0.5 * n2 * c2 @ inertia @ c2)
+    return float(_jacobi(dcm[:, 1].copy(), dcm[:, 2].copy(), omega_BO, *np.diag(inertia),
+                         orbit_rate))
 
 
 _NEWTON_MAX = 50

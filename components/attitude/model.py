@@ -7,10 +7,10 @@ import math
 import numpy as np
 
 from ..environment.orbit import CircularOrbit
-from ..ports import Port, PortedComponent
+from ..ports import Port, PortedComponent, pick
 from ..structure.params import StructureParams
-from .dynamics import (euler_angle_accelerations, jacobi_integral, newmark_step,
-                       state_from_euler_rates)
+from .dynamics import (attitude_invariants, euler_angle_accelerations, jacobi_integral,
+                       newmark_step, state_from_euler_rates)
 
 _IX, _IY, _IZ = StructureParams().rigid_inertia
 _LEO_RATE = CircularOrbit.from_altitude(500e3).rate
@@ -65,11 +65,12 @@ class Attitude(PortedComponent):
         if p["max_substep"] <= 0.0:
             raise ValueError(f"max_substep = {p['max_substep']!r} s: must be > 0")
         self.inertia = np.diag(moments)
+        self.principal_moments = np.array(moments, dtype=float)   # (Jx, Jy, Jz) [kg m²]
         self.theta = None      # (3, 3): rows θ [rad], θ̇ [rad/s], θ̈ [rad/s²]
         self.torque_start = None  # (3,) [N m]: the torque at the start of the next step
 
     def _static_attrs(self) -> set[str]:
-        return super()._static_attrs() | {"inertia"}
+        return super()._static_attrs() | {"inertia", "principal_moments"}
 
     def initialize(self, t0: float = 0.0) -> None:
         p = self.parameters
@@ -107,18 +108,18 @@ class Attitude(PortedComponent):
         self.theta, self.torque_start = np.array([theta, rate, acc]), end
         self.time = float(t) + float(h)
 
-    def outputs(self) -> dict[str, float]:
+    def outputs(self, names=None) -> dict[str, float]:
         self._check_initialized()
         euler, rates, accelerations = self.theta
         out = {a: float(v) for a, v in zip(_AXES, euler)}
         out.update({f"{a}_rate": float(v) for a, v in zip(_AXES, rates)})
         out.update({f"{a}_acceleration": float(v) for a, v in zip(_AXES, accelerations)})
-        n, x = self._orbit_rate(), self.x
-        out["energy"] = (jacobi_integral(x, self.inertia, n)
-                         - _rest_energy(n, *np.diag(self.inertia)))
-        out.update({f"angular_momentum_{ax}": float(v)
-                    for ax, v in zip("xyz", self.inertia @ x[3:])})
-        return out
+        n, (jx, jy, jz) = self._orbit_rate(), self.principal_moments.tolist()
+        energy, *momentum = attitude_invariants(euler, rates, jx, jy, jz, n).tolist()
+        out["energy"] = energy - _rest_energy(n, jx, jy, jz)
+        out.update(zip(("angular_momentum_x", "angular_momentum_y", "angular_momentum_z"),
+                       momentum))
+        return pick(out, names)
 
     def _torque(self) -> np.ndarray:
         return np.array([self.inputs[f"torque_{ax}"] for ax in "xyz"])

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from ..ports import Port, PortedComponent
+from ..ports import Port, PortedComponent, pick
 from .orbit import CircularOrbit
 from .thermal import thermal_profile
 
@@ -56,11 +56,11 @@ class Environment(PortedComponent):
         # from the caller's step counter, so no rounding accumulates over steps
         self.time = float(t) + float(h)
 
-    def outputs(self) -> dict[str, float]:
+    def outputs(self, names=None) -> dict[str, float]:
         nu = self.orbit.true_anomaly(self.time)
-        return {
+        return pick({
             "true_anomaly": nu,
             "orbit_rate": self.orbit.rate,
             "orbit_radius": self.orbit.radius,
             "temperature_difference": float(self.profile(nu)),
-        }
+        }, names)

@@ -165,16 +165,30 @@ class Structure(PortedComponent):
         self.previous_inputs = dict(new)
         self.time = float(t) + float(h)
 
-    def outputs(self) -> dict:
+    def outputs(self, names=None) -> dict:
         if self.dynamics is None:
             raise RuntimeError("Structure: call initialize(t0) before outputs")
         theta, theta_dot, _ = self._angles(self.inputs)
         values = self.dynamics.outputs(self.state, theta, theta_dot,
                                        self.inputs["temperature_difference"]).tolist()
-        out = dict(zip(self._output_names(self.dynamics.model.tethers.stiffness.shape), values))
-        out["slack_count"] = int(out["slack_count"])
-        out["unsettled_substeps"] = int(self.unsettled)
+        shape = self.dynamics.model.tethers.stiffness.shape
+        if names is None:
+            out = dict(zip(self._output_names(shape), values))
+        else:                   # a few of 486: no dictionary of them all
+            index = self._output_index(shape)
+            out = {name: values[index[name]] for name in names
+                   if name != "unsettled_substeps"}
+        if "slack_count" in out:
+            out["slack_count"] = int(out["slack_count"])
+        if names is None or "unsettled_substeps" in names:
+            out["unsettled_substeps"] = int(self.unsettled)
         return out
+
+    @classmethod
+    @functools.cache
+    def _output_index(cls, shape: tuple[int, int]) -> dict[str, int]:
+        """Each output's position in ``PanelDynamics.outputs``."""
+        return {name: i for i, name in enumerate(cls._output_names(shape))}
 
     @staticmethod
     @functools.cache

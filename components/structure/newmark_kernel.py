@@ -30,8 +30,8 @@ import numpy as np
 from numba import njit
 
 from components.attitude.dynamics import DIVERGED, SINGULAR, coupled_attitude_acceleration
-from components.banded import (cho_solve_banded, cholesky_banded, symmetric_band_matvec,
-                               symmetric_band_matvec_pair)
+from components.banded import (cho_solve_banded, cholesky_banded, symmetric_band_matvec_pair,
+                               symmetric_band_quadratic_pair)
 from components.newmark import BETA, GAMMA, correct, predict
 from components.structure.tethers import is_taut, tether_tension, vertical_force
 
@@ -124,11 +124,10 @@ def panel_energy(data: StepData, d, v, theta, theta_dot, load) -> float:
     """The δ part of ½ ẋᵀMẋ + ½ xᵀKx − fᵀx [J]: ½ δ̇ᵀM̃δ̇ + θ̇ᵀM_θδ δ̇ + ½ δᵀK_δδ δ
     + θᵀK_θδ δ − f_δᵀ δ; slack tethers store nothing (K_δδ of the current taut set)."""
     taut = is_taut(d[data.tether_dofs])
-    vp, dp = v[data.order], d[data.order]
-    mass_vv = np.dot(vp, symmetric_band_matvec(data.mass_rows, vp)) \
-        + data.mass_coef * np.dot(data.step_u, v) ** 2
-    stiff_dd = np.dot(dp, symmetric_band_matvec(data.stiffness_rows, dp)) \
-        + data.free_coef * np.dot(data.free_u, d) ** 2
+    mass_vv, stiff_dd = symmetric_band_quadratic_pair(data.mass_rows, v[data.order],
+                                                      data.stiffness_rows, d[data.order])
+    mass_vv += data.mass_coef * np.dot(data.step_u, v) ** 2
+    stiff_dd += data.free_coef * np.dot(data.free_u, d) ** 2
     for t in range(data.tether_dofs.size):
         if taut[t]:
             stiff_dd += data.tether_k[t] * d[data.tether_dofs[t]] ** 2
@@ -405,11 +404,11 @@ def panel_step(data: StepData, comp: Compliance, d, v, a, h, load, members, r_ca
     y_w, y_u, y_y = y[dofs], np.dot(data.step_u, y), _times(data.torque_rows, y)
     w_p = d_p[dofs]
     a_theta, torque = theta_ddot.copy(), np.zeros(3)
-    acc, d1, v1 = a, d, v
+    acc, d1, v1, settled = a, d, v, False
     taut = is_taut(w_p)
     c_s = data.step_coef
     lam = np.zeros(4)        # δ̈ = y − Σ_c λ_c aux_c + Z_T coef, and g likewise in F
-    for _ in range(_MAX_SLACK_ITERATIONS):
+    for iteration in range(_MAX_SLACK_ITERATIONS):
         members, r_cap, f_cap, ok = capacitance(data, comp, members, r_cap, f_cap, taut)
         if not ok:
             return d, v, a, members, r_cap, f_cap, a_theta, torque, NOT_POSITIVE_DEFINITE
@@ -455,13 +454,13 @@ def panel_step(data: StepData, comp: Compliance, d, v, a, h, load, members, r_ca
         # the end-of-step w decides the taut set; the full δ̈ only once it has settled
         acc_w = _minus_rows(y_w, comp.aux_w, lam) + _rows_times(comp.z_w, members, coef)
         new_taut = is_taut(w_p + BETA * h * h * acc_w)
-        if not np.array_equal(new_taut, taut):
+        settled = np.array_equal(new_taut, taut)
+        if not settled and iteration < _MAX_SLACK_ITERATIONS - 1:
             taut = new_taut
             continue
+        # settled, or still alternating at the cap: the last solution is kept
         acc = _minus_rows(y, comp.aux, lam) + _rows_times(comp.z, members, coef)
+        acc[dofs] = acc_w        # the values that decided: w at the end agrees with the set
         d1, v1 = correct(d_p, v_p, acc, h)
-        new_taut = is_taut(d1[dofs])             # the same set, but for round-off at w = 0
-        if np.array_equal(new_taut, taut):
-            return d1, v1, acc, members, r_cap, f_cap, a_theta, torque, SETTLED
-        taut = new_taut
-    return d1, v1, acc, members, r_cap, f_cap, a_theta, torque, UNSETTLED
+        break
+    return d1, v1, acc, members, r_cap, f_cap, a_theta, torque, SETTLED if settled else UNSETTLED

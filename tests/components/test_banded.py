@@ -1,5 +1,5 @@
 """The compiled banded Cholesky against dense numpy on random symmetric positive definite band
-matrices: solves, the band mat-vecs, the band
+matrices: solves, the band mat-vec and quadratic forms, the band
 order and the rank-one (Sherman–Morrison) solver. Tolerances are a few hundred ulps of the
 condition numbers used (below 1e3), hence 1e-11 relative."""
 import numpy as np
@@ -7,8 +7,8 @@ import pytest
 import scipy.sparse as sp
 
 from components.banded import (band_form, band_rows, banded_solver, cho_solve_banded,
-                               cholesky_banded, symmetric_band_matvec,
-                               symmetric_band_matvec_pair)
+                               cholesky_banded, symmetric_band_matvec_pair,
+                               symmetric_band_quadratic_pair)
 
 N, WIDTH = 60, 5
 TOLERANCE = 1e-11
@@ -48,19 +48,21 @@ def test_not_positive_definite_is_reported():
     assert not cholesky_banded(rows_of(a))[1]
 
 
-def test_symmetric_band_matvec_matches_dense():
-    rng = np.random.default_rng(4)
-    a = random_band(rng)
-    x = rng.standard_normal(N)
-    assert relative(symmetric_band_matvec(rows_of(a), x), a @ x) < TOLERANCE
-
-
 def test_symmetric_band_matvec_pair_matches_dense():
     rng = np.random.default_rng(8)
     a, b = random_band(rng), random_band(rng)
     x, y = rng.standard_normal(N), rng.standard_normal(N)
     assert relative(symmetric_band_matvec_pair(rows_of(a), x, rows_of(b), y), a @ x + b @ y) \
         < TOLERANCE
+
+
+def test_symmetric_band_quadratic_pair_matches_dense():
+    rng = np.random.default_rng(9)
+    a, b = random_band(rng), random_band(rng)
+    x, y = rng.standard_normal(N), rng.standard_normal(N)
+    qa, qb = symmetric_band_quadratic_pair(rows_of(a), x, rows_of(b), y)
+    assert qa == pytest.approx(x @ a @ x, rel=TOLERANCE)
+    assert qb == pytest.approx(y @ b @ y, rel=TOLERANCE)
 
 
 def test_band_form_finds_the_band_of_a_shuffled_matrix():
@@ -73,7 +75,7 @@ def test_band_form_finds_the_band_of_a_shuffled_matrix():
     assert band_form(shuffled, limit=0.01) is None, "too wide a band for the limit"
     x = rng.standard_normal(N)
     back = np.empty(N)
-    back[order] = symmetric_band_matvec(rows, x[order])
+    back[order] = symmetric_band_matvec_pair(rows, x[order], rows, np.zeros(N))
     assert relative(back, shuffled @ x) < TOLERANCE
 
 

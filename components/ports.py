@@ -46,6 +46,8 @@ class Port:
 
     def coerce(self, value: Any) -> Any:
         """Return ``value`` as this port's type, or raise ValueError naming the port and value."""
+        if type(value) is float and self.type == "Real" and math.isfinite(value):
+            return value                     # the common case, checked first
         kind = TYPES[self.type]
         if kind is str:
             if not isinstance(value, str):
@@ -97,9 +99,15 @@ class PortedComponent(abc.ABC):
         raise KeyError(f"{cls.__name__} has no port {name!r}")
 
     @classmethod
+    @functools.cache
+    def _known(cls, causality: str) -> dict[str, Port]:
+        """{name: port} of one causality."""
+        return {p.name: p for p in cls.ports(causality)}
+
+    @classmethod
     def _checked(cls, causality: str, values: dict, fill: bool) -> dict:
-        known = {p.name: p for p in cls.ports(causality)}
-        unknown = sorted(set(values) - set(known))
+        known = cls._known(causality)
+        unknown = sorted(values.keys() - known.keys())
         if unknown:
             raise ValueError(f"{cls.__name__}: unknown {causality} {unknown[0]!r} "
                              f"(known: {', '.join(sorted(known))})")

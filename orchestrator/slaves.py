@@ -25,7 +25,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException, calloc, free
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Error, fmi2Integer,
-                       fmi2Real, fmi2ValueReference)
+                       fmi2Real, fmi2True, fmi2ValueReference, fmi2Warning)
 from fmpy.logging import addLoggerProxy
 
 from components.ports import Port, PortedComponent
@@ -272,18 +272,49 @@ class FMUSlave(Slave):
         self._parameters.update(values)
 
     def _set(self, values: dict[str, Any]) -> None:
-        """Set variables by value reference, grouped by type."""
-        groups: dict[str, tuple[list[int], list[Any]]] = {t: ([], []) for t in _TYPES}
-        for name, value in values.items():
-            variable = self._variables[name]
-            refs, vals = groups[variable.type]
-            refs.append(variable.valueReference)
-            vals.append(self._ports[name].coerce(value))
-        setters = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
-                   "String": lambda r, v: self.fmu.setString(r, list(v))}
-        for kind, (refs, vals) in groups.items():
-            if refs:
-                self._call(setters[kind], refs, vals)
+        """Set variables by value reference, one fmi2Set call per type (a write plan per
+        tuple of names, as ``_read_plan``); a value the port rejects raises ValueError."""
+        for chosen, ports, write in self._write_plan(tuple(values)):
+            write([port.coerce(values[name]) for name, port in zip(chosen, ports)])
+
+    def _write_plan(self, names: tuple[str, ...]) -> list:
+        plan = self._plans.get(("set",) + names)
+        if plan is None:
+            plan = []
+            for kind, c_type, name in (("Real", fmi2Real, "fmi2SetReal"),
+                                       ("Integer", fmi2Integer, "fmi2SetInteger"),
+                                       ("String", None, None)):
+                chosen = [n for n in names if self._variables[n].type == kind]
+                if chosen:
+                    refs = [self._variables[n].valueReference for n in chosen]
+                    plan.append((chosen, [self._ports[n] for n in chosen],
+                                 self._writer(refs, c_type, name)))
+            self._plans[("set",) + names] = plan
+        return plan
+
+    def _writer(self, refs: list[int], c_type, name: str | None):
+        if name is None:
+            return lambda values: self._call(self.fmu.setString, refs, list(values))
+        vr = (fmi2ValueReference * len(refs))(*refs)
+        value = (c_type * len(refs))()
+        function = self._raw(name)
+
+        def write(values: list) -> None:
+            value[:] = values
+            self._status(function(self.fmu.component, vr, len(refs), value), name)
+        return write
+
+    def _raw(self, name: str):
+        """The FMU's C function ``name`` as fmpy binds it with ctypes, without fmpy's
+        per-call wrapper: the hot paths (get, set, doStep) check the status in ``_status``."""
+        return getattr(self.fmu.dll, name)
+
+    def _status(self, status: int, function: str, first: int | None = None) -> None:
+        """SlaveError for a status above warning, or an error logged since ``first``."""
+        first = len(self.log) if first is None else first
+        if status > fmi2Warning or any(s >= fmi2Error for s, _ in self.log[first:]):
+            raise SlaveError(self.name, self._time,
+                             self._messages(first, f"{function} returned status {status}"))
 
     def enter_initialization(self, t0: float) -> None:
         self._time = float(t0)
@@ -340,17 +371,19 @@ class FMUSlave(Slave):
             return lambda: [v.decode() for v in self.fmu.getString(refs)]
         vr = (fmi2ValueReference * len(refs))(*refs)
         value = (c_type * len(refs))()
-        function = getattr(self.fmu, get)
+        function = self._raw(get)
 
         def read() -> list:
-            function(self.fmu.component, vr, len(refs), value)
+            self._status(function(self.fmu.component, vr, len(refs), value), get)
             return value[:]
         read.__name__ = get
         return read
 
     def do_step(self, t: float, h: float) -> None:
         self._time = float(t)
-        self._call(self.fmu.doStep, currentCommunicationPoint=t, communicationStepSize=h)
+        first = len(self.log)
+        self._status(self._raw("fmi2DoStep")(self.fmu.component, self._time, float(h),
+                                              fmi2True), "fmi2DoStep", first)
 
     @property
     def can_rollback(self) -> bool:

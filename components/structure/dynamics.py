@@ -129,7 +129,7 @@ class PanelDynamics:
         factor = state.factor
         if factor is None or factor[0] != h:
             factor = self._initial_factor(h)
-        d, v, a, members, r_cap, f_cap, a_theta, torque, status = kernel.panel_step(
+        d, v, a, members, r_cap, f_cap, size, a_theta, torque, status = kernel.panel_step(
             self._data(h), self._compliance(h), state.d, state.v, state.a, h, load,
             *factor[1:], coupled, theta_p, rate_p, inertia, orbit_rate, theta_ddot)
         if status == kernel.NOT_POSITIVE_DEFINITE:
@@ -138,11 +138,11 @@ class PanelDynamics:
             raise ValueError("step reaches pitch = ±π/2, where 3-2-1 Euler angles are singular")
         if status == kernel.ATTITUDE_DIVERGED:
             raise ValueError(f"step h = {h!r} s: the attitude rows do not converge")
-        return PanelState(d, v, a, (h, members, r_cap, f_cap)), status, a_theta, torque
+        return PanelState(d, v, a, (h, members, r_cap, f_cap, size)), status, a_theta, torque
 
     def _initial_factor(self, h: float) -> tuple:
         """The factor state before a first step of ``h`` [s]: no tether in the capacitance."""
-        return h, np.zeros(0, dtype=np.int64), np.zeros((0, 0)), np.zeros((0, 8))
+        return h, np.zeros(0, dtype=np.int64), np.zeros((0, 0)), np.zeros((0, 8)), 0
 
     def _compliance(self, h: float) -> kernel.Compliance:
         """The all-slack step matrix of ``h`` [s], factored, and its tether responses."""

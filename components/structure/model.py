@@ -25,6 +25,8 @@ from components.structure.params import StructureParams
 
 _AXES = ("roll", "pitch", "yaw")
 _ANGLE_INPUTS = tuple(tuple(f"{a}{s}" for a in _AXES) for s in ("", "_rate", "_acceleration"))
+# the inputs the outputs depend on besides the state: θ, θ̇ (energy) and δT (load)
+_OUTPUT_INPUTS = _ANGLE_INPUTS[0] + _ANGLE_INPUTS[1] + ("temperature_difference",)
 _UNITS = {  # StructureParams field: (unit, description)
     "bus_mass": ("kg", "Bus mass m_b (a particle)"),
     "panel_mass": ("kg", "Panel mass m_p"),
@@ -109,6 +111,7 @@ class Structure(PortedComponent):
         self.state: PanelState | None = None
         self.previous_inputs: dict | None = None
         self.unsettled = 0
+        self._outputs_of: tuple | None = None       # (state, inputs, flat outputs) last computed
 
     def _static_attrs(self) -> set[str]:
         return super()._static_attrs() | {"params", "dynamics", "max_substep", "static_key",
@@ -159,7 +162,8 @@ class Structure(PortedComponent):
         old, new = self.previous_inputs, self.inputs
         for k in range(1, substeps + 1):
             s = k / substeps
-            ramp = {name: (1.0 - s) * old[name] + s * new[name] for name in new}
+            ramp = new if k == substeps else \
+                {name: (1.0 - s) * old[name] + s * new[name] for name in new}
             self.state, settled = self.dynamics.step(self.state, dt, self._load(ramp))
             self.unsettled += not settled
         self.previous_inputs = dict(new)
@@ -168,9 +172,7 @@ class Structure(PortedComponent):
     def outputs(self, names=None) -> dict:
         if self.dynamics is None:
             raise RuntimeError("Structure: call initialize(t0) before outputs")
-        theta, theta_dot, _ = self._angles(self.inputs)
-        values = self.dynamics.outputs(self.state, theta, theta_dot,
-                                       self.inputs["temperature_difference"]).tolist()
+        values = self._flat_outputs()
         shape = self.dynamics.model.tethers.stiffness.shape
         if names is None:
             out = dict(zip(self._output_names(shape), values))
@@ -183,6 +185,17 @@ class Structure(PortedComponent):
         if names is None or "unsettled_substeps" in names:
             out["unsettled_substeps"] = int(self.unsettled)
         return out
+
+    def _flat_outputs(self) -> list[float]:
+        """``PanelDynamics.outputs`` of the current state and inputs, computed once for them
+        (a master reads the outputs in several calls per step)."""
+        inputs = tuple(self.inputs[name] for name in _OUTPUT_INPUTS)
+        last = self._outputs_of
+        if last is None or last[0] is not self.state or last[1] != inputs:
+            theta, theta_dot = np.array(inputs[:3]), np.array(inputs[3:6])
+            values = self.dynamics.outputs(self.state, theta, theta_dot, inputs[6]).tolist()
+            last = self._outputs_of = (self.state, inputs, values)
+        return last[2]
 
     @classmethod
     @functools.cache

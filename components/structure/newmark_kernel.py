@@ -36,6 +36,7 @@ from components.newmark import BETA, GAMMA, correct, predict
 from components.structure.tethers import is_taut, tether_tension, vertical_force
 
 _MAX_SLACK_ITERATIONS = 30
+_ROOM = 16             # spare rows and columns of a capacitance's arrays
 
 # the scalars at the head of ``panel_outputs``, in order; w and tension per tether follow
 OUTPUT_SCALARS = ("torque_x", "torque_y", "torque_z", "max_tension", "slack_count",
@@ -217,91 +218,94 @@ def compliance(data: StepData) -> tuple[Compliance, bool]:
 
 @njit(cache=True, fastmath=True)
 def capacitance(data: StepData, comp: Compliance, members: np.ndarray, r: np.ndarray,
-                f: np.ndarray, taut: np.ndarray):
-    """(members, R, F, ok): the capacitance C = K_T⁻¹ + W[T, T] = RᵀR (R upper, rows and
-    columns in the order of ``members``) of the taut set ``taut``, and F = R⁻ᵀ B_T with B
-    the ``border`` columns, from those of the previous set. A member gone slack is deleted
+                f: np.ndarray, size: int, taut: np.ndarray):
+    """(members, R, F, size, ok): the capacitance C = K_T⁻¹ + W[T, T] = RᵀR of the taut set
+    ``taut`` (R upper, rows and columns in the order of ``members``), and F = R⁻ᵀ B_T with B
+    the ``border`` columns, updated in place from those of the previous set (the leading
+    ``size`` entries; new arrays when they have no room). A member gone slack is deleted
     (Givens rotations of the rows after it, applied to F too), a new one appended (a forward
-    solve), O(k²) each; ok False if C lost definiteness."""
-    keep = taut[members]
-    if np.all(keep) and members.size == np.count_nonzero(taut & (data.step_k > 0.0)):
-        return members, r, f, True
+    solve), O(k²) each; ok False if C lost definiteness (the arrays are then spoilt)."""
+    active = members[:size]
+    counted = taut & (data.step_k > 0.0)
+    if size == np.count_nonzero(counted) and np.all(taut[active]):
+        return members, r, f, size, True
     inside = np.zeros(taut.size, dtype=np.bool_)
-    inside[members] = True
-    new = np.flatnonzero(taut & ~inside & (data.step_k > 0.0))
-    size, width = members.size, f.shape[1]
-    cap = size + new.size
-    work = np.zeros((cap, cap))
-    work[:size, :size] = r
-    fw = np.zeros((cap, width))
-    fw[:size] = f
-    order = np.empty(cap, dtype=np.int64)
-    order[:size] = members
+    inside[active] = True
+    new = np.flatnonzero(counted & ~inside)
+    if size + new.size > members.size:       # room for the insertions, and some more
+        room = size + new.size + _ROOM
+        grown_m, grown_r = np.empty(room, dtype=np.int64), np.zeros((room, room))
+        grown_f = np.zeros((room, f.shape[1]))
+        grown_m[:size], grown_r[:size, :size], grown_f[:size] = active, r[:size, :size], f[:size]
+        members, r, f = grown_m, grown_r, grown_f
+    keep = taut[members[:size]]
+    width = f.shape[1]
     for j in range(size - 1, -1, -1):       # deletions, last first: positions stay valid
         if keep[j]:
             continue
-        x = work[j, j + 1:size].copy()
-        phi = fw[j].copy()
+        x = r[j, j + 1:size].copy()
+        phi = f[j].copy()
         for i in range(j):                   # rows above: drop column j
+            row = r[i]
             for c in range(j, size - 1):
-                work[i, c] = work[i, c + 1]
-            work[i, size - 1] = 0.0
+                row[c] = row[c + 1]
         for i in range(j + 1, size):         # rows below: up one and left one
+            row, above = r[i], r[i - 1]
             for c in range(i, size):
-                work[i - 1, c - 1] = work[i, c]
-            fw[i - 1] = fw[i]
-        work[size - 1, :size] = 0.0
+                above[c - 1] = row[c]
+            f[i - 1] = f[i]
         for i in range(j, size - 1):
-            order[i] = order[i + 1]
+            members[i] = members[i + 1]
         size -= 1
         # the rows after j: R₃ᵀR₃ + x xᵀ by Givens rotations (Golub & Van Loan §6.5.4);
         # the same rotations carry F's rows, with row j's as the extra one
         for i in range(j, size):
-            diagonal, xi = work[i, i], x[i - j]
+            diagonal, xi = r[i, i], x[i - j]
             rr = np.sqrt(diagonal * diagonal + xi * xi)
             c, s, inverse_c = rr / diagonal, xi / diagonal, diagonal / rr
             cos, sin = inverse_c, xi / rr
-            work[i, i] = rr
-            row, tail = work[i, i + 1:size], x[i + 1 - j:]
+            r[i, i] = rr
+            row, tail = r[i, i + 1:size], x[i + 1 - j:]
             for col in range(size - i - 1):
                 value = (row[col] + s * tail[col]) * inverse_c
                 tail[col] = c * tail[col] - s * value
                 row[col] = value
-            fi = fw[i]
+            fi = f[i]
             for col in range(width):
                 value = cos * fi[col] + sin * phi[col]
                 phi[col] = cos * phi[col] - sin * fi[col]
                 fi[col] = value
-    for t in new:                            # insertions: Rᵀ ρ = W[members, t]
+    for t in new:                            # insertions: Rᵀ ρ = W[members, t], appended
         column = np.empty(size)
         for i in range(size):
-            column[i] = comp.z_w[t, order[i]]
+            column[i] = comp.z_w[t, members[i]]
         for i in range(size):
-            column[i] /= work[i, i]
-            ci, row = column[i], work[i]
+            column[i] /= r[i, i]
+            ci, row = column[i], r[i]
             for col in range(i + 1, size):
                 column[col] -= row[col] * ci
         pivot = comp.z_w[t, t] + 1.0 / data.step_k[t] - np.dot(column, column)
         if not pivot > 0.0:
-            return members, r, f, False
+            return members, r, f, size, False
         diagonal = np.sqrt(pivot)
-        work[:size, size] = column
-        work[size, size] = diagonal
-        last = fw[size]
+        r[:size, size] = column
+        r[size, size] = diagonal
+        last = f[size]
         last[:] = comp.border[t]
         for i in range(size):
-            ci, fi = column[i], fw[i]
+            ci, fi = column[i], f[i]
             for col in range(width):
                 last[col] -= ci * fi[col]
         last /= diagonal
-        order[size] = t
+        members[size] = t
         size += 1
-    return order[:size].copy(), work[:size, :size].copy(), fw[:size].copy(), True
+    return members, r, f, size, True
 
 
 @njit(cache=True, fastmath=True)
 def _forward(r: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """R⁻ᵀ b (R upper)."""
+    """R⁻ᵀ b, R the leading b.size × b.size block of r (upper; r C-contiguous, so that its
+    rows are unit-stride and the loops vectorise)."""
     x = b.copy()
     for i in range(x.size):
         xi = x[i] / r[i, i]
@@ -314,7 +318,7 @@ def _forward(r: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 @njit(cache=True, fastmath=True)
 def _back(r: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """R⁻¹ b (R upper)."""
+    """R⁻¹ b, R the leading block of r as in ``_forward``."""
     x = b.copy()
     for i in range(x.size - 1, -1, -1):
         row = r[i]
@@ -362,11 +366,11 @@ def _times(rows: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 @njit(cache=True, fastmath=True)
 def _gram(f: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(Fᵀ F, Fᵀ b) of F (k, 8): the bilinear forms of C⁻¹ between the border columns and
-    with b (C = RᵀR, F = R⁻ᵀ B, b = R⁻ᵀ r)."""
+    """(Fᵀ F, Fᵀ b) of F, the leading b.size rows of f (k, 8): the bilinear forms of C⁻¹
+    between the border columns and with b (C = RᵀR, F = R⁻ᵀ B, b = R⁻ᵀ r)."""
     width = f.shape[1]
     ff, fb = np.zeros((width, width)), np.zeros(width)
-    for i in range(f.shape[0]):
+    for i in range(b.size):
         fi, bi = f[i], b[i]
         for c in range(width):
             fb[c] += fi[c] * bi
@@ -380,16 +384,20 @@ def _gram(f: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 @njit(cache=True)
 def panel_step(data: StepData, comp: Compliance, d, v, a, h, load, members, r_cap, f_cap,
-               coupled, theta_p, rate_p, inertia, orbit_rate, theta_ddot):
+               size, coupled, theta_p, rate_p, inertia, orbit_rate, theta_ddot):
     """One Newmark step of ``h`` [s] under the end-of-step ``load`` [N].
 
-    (members, r_cap, f_cap): the capacitance of the last step's taut set (``capacitance``).
+    (members, r_cap, f_cap, size): the capacitance of the last step's taut set
+    (``capacitance``), which the step copies before it updates it.
     Coupled: ``theta_p``, ``rate_p`` are the attitude predictors, ``theta_ddot`` the last θ̈
     (Newton's start), ``inertia`` the principal moments [kg m²]. Returns (d, v, a, members,
     r_cap, f_cap, θ̈, torque, status): for a coupled step θ̈ [rad/s²] and the coupling
     torque [N m] at its end.
     """
     dofs = data.tether_dofs
+    room = min(members.size, size + _ROOM)
+    members, r_cap = members[:room].copy(), r_cap[:room, :room].copy()
+    f_cap = f_cap[:room].copy()
     d_p, v_p = predict(d, v, a, h)
     # the right-hand side without tethers, and each tether's pull k (β_R ṽ + d̃)
     r_free = load - _panel_force(data, d_p, v_p)
@@ -409,17 +417,19 @@ def panel_step(data: StepData, comp: Compliance, d, v, a, h, load, members, r_ca
     c_s = data.step_coef
     lam = np.zeros(4)        # δ̈ = y − Σ_c λ_c aux_c + Z_T coef, and g likewise in F
     for iteration in range(_MAX_SLACK_ITERATIONS):
-        members, r_cap, f_cap, ok = capacitance(data, comp, members, r_cap, f_cap, taut)
+        members, r_cap, f_cap, size, ok = capacitance(data, comp, members, r_cap, f_cap, size,
+                                                      taut)
         if not ok:
-            return d, v, a, members, r_cap, f_cap, a_theta, torque, NOT_POSITIVE_DEFINITE
+            return d, v, a, members, r_cap, f_cap, size, a_theta, torque, NOT_POSITIVE_DEFINITE
+        active = members[:size]
         # every solution below is (a P₀⁻¹ vector) + Z_T (coefficients): the right-hand side
         # r_free − E_T pull_T gives P₀⁻¹ of it = y + Z_T q, q = −pull_T, and
         # P(T)⁻¹ b = P₀⁻¹ b − Z_T C⁻¹ (P₀⁻¹ b)_T; C⁻¹'s bilinear forms are dot products
         # of forward solutions R⁻ᵀ b (the border's, F, kept with C)
-        q = -pull[members]
-        f0 = _forward(r_cap, y_w[members] + _rows_times(comp.z_w, members, q)[members])
+        q = -pull[active]
+        f0 = _forward(r_cap, y_w[active] + _rows_times(comp.z_w, active, q)[active])
         ff, ff0 = _gram(f_cap, f0)
-        bq = _rows_times(comp.border, members, q)     # Bᵀ q: border 4 is u_S, 5–7 Y
+        bq = _rows_times(comp.border, active, q)     # Bᵀ q: border 4 is u_S, 5–7 Y
         x_u = y_u + bq[4] - ff0[4]               # u_S · x, x = P(T)⁻¹ r(T)
         au_u = comp.aux_u[0] - ff[4, 0]          # u_S · P(T)⁻¹ u_S
         s_x = c_s * x_u / (1.0 + c_s * au_u)     # Sherman–Morrison: a₀ = x − s_x au
@@ -439,9 +449,9 @@ def panel_step(data: StepData, comp: Compliance, d, v, a, h, load, members, r_ca
                 theta_p, rate_p, h, tau0, t_matrix, inertia[0], inertia[1], inertia[2],
                 orbit_rate, theta_ddot)
             if status == SINGULAR:
-                return d, v, a, members, r_cap, f_cap, a_theta, torque, ATTITUDE_SINGULAR
+                return d, v, a, members, r_cap, f_cap, size, a_theta, torque, ATTITUDE_SINGULAR
             if status == DIVERGED:
-                return d, v, a, members, r_cap, f_cap, a_theta, torque, ATTITUDE_DIVERGED
+                return d, v, a, members, r_cap, f_cap, size, a_theta, torque, ATTITUDE_DIVERGED
             torque = tau0 + t_matrix @ a_theta
             # δ̈ = a₀ + Σ_c B_c θ̈_c
             lam[0] = s_x - np.dot(a_theta, s_c)
@@ -452,15 +462,16 @@ def panel_step(data: StepData, comp: Compliance, d, v, a, h, load, members, r_ca
             g[i] -= lam[0] * row[0] + lam[1] * row[1] + lam[2] * row[2] + lam[3] * row[3]
         coef = q - _back(r_cap, g)
         # the end-of-step w decides the taut set; the full δ̈ only once it has settled
-        acc_w = _minus_rows(y_w, comp.aux_w, lam) + _rows_times(comp.z_w, members, coef)
+        acc_w = _minus_rows(y_w, comp.aux_w, lam) + _rows_times(comp.z_w, active, coef)
         new_taut = is_taut(w_p + BETA * h * h * acc_w)
         settled = np.array_equal(new_taut, taut)
         if not settled and iteration < _MAX_SLACK_ITERATIONS - 1:
             taut = new_taut
             continue
         # settled, or still alternating at the cap: the last solution is kept
-        acc = _minus_rows(y, comp.aux, lam) + _rows_times(comp.z, members, coef)
+        acc = _minus_rows(y, comp.aux, lam) + _rows_times(comp.z, active, coef)
         acc[dofs] = acc_w        # the values that decided: w at the end agrees with the set
         d1, v1 = correct(d_p, v_p, acc, h)
         break
-    return d1, v1, acc, members, r_cap, f_cap, a_theta, torque, SETTLED if settled else UNSETTLED
+    return (d1, v1, acc, members, r_cap, f_cap, size, a_theta, torque,
+            SETTLED if settled else UNSETTLED)

@@ -30,12 +30,13 @@ def test_capacitance_after_many_changes_is_that_of_its_taut_set():
     data, comp = dyn._data(H), dyn._compliance(H)
     rng = np.random.default_rng(7)
     taut = rng.random(data.tether_k.size) < 0.5
-    members, r, f = dyn._initial_factor(H)[1:]
+    members, r, f, size = dyn._initial_factor(H)[1:]
     for _ in range(400):
         flip = rng.choice(taut.size, size=rng.integers(1, 8), replace=False)
         taut[flip] = ~taut[flip]
-        members, r, f, ok = kernel.capacitance(data, comp, members, r, f, taut)
+        members, r, f, size, ok = kernel.capacitance(data, comp, members, r, f, size, taut)
         assert ok
+    members, r, f = members[:size], r[:size, :size], f[:size]
     assert np.array_equal(np.sort(members), np.flatnonzero(taut))
     c = comp.z_w[np.ix_(members, members)] + np.diag(1.0 / data.step_k[members])
     fresh = np.linalg.cholesky(c).T

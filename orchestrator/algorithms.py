@@ -75,14 +75,18 @@ class Exchange:
         needed = {name: dict() for name in self.slaves}   # ordered sets of output names
         for link in self.links:
             needed[link.source_slave][link.source_variable] = None
-        self.needed = {name: list(names) for name, names in needed.items()}
+        self.needed = {name: tuple(names) for name, names in needed.items()}
+        # what ``read`` fetches: ``needed``, plus what the master asks for at this step
+        self.reading = dict(self.needed)
         self.current: Outputs = {}
         self.previous: Outputs | None = None
         self.scale = [0.0] * len(self.links)   # max |value| carried so far, per connection
 
     def read(self, name: str) -> dict[str, Any]:
-        """The outputs of slave ``name`` that connections need."""
-        return self.slaves[name].get_outputs(self.needed[name]) if self.needed[name] else {}
+        """The outputs of slave ``name`` in ``reading``: those connections need, and those
+        the master's observers will read at the coming point (one fmi2Get, not two)."""
+        names = self.reading[name]
+        return self.slaves[name].get_outputs(names) if names else {}
 
     def source_value(self, outputs: Outputs, i: int) -> Any:
         link = self.links[i]
@@ -116,7 +120,13 @@ class Exchange:
 
 
 class Algorithm(abc.ABC):
-    """How slaves are stepped and values transferred over one communication step."""
+    """How slaves are stepped and values transferred over one communication step.
+
+    ``single_pass``: every slave steps once per communication step, so what a slave's last
+    read returns is its output at the new point (the master then reads the observers'
+    outputs with it)."""
+
+    single_pass = True
 
     def order(self, system: System) -> list[str]:
         """Order of initialisation (and of stepping, for Gauss-Seidel): the system's order."""
@@ -239,6 +249,7 @@ class IterativeGaussSeidel(GaussSeidel):
     """
 
     RELAXATIONS = ("quasi-newton", "aitken", "none")
+    single_pass = False
 
     def __init__(self, order: list[str], tolerance: float = 1e-10, max_iterations: int = 10,
                  relaxation: str = "quasi-newton"):
@@ -473,7 +484,8 @@ class Master:
         self.algorithm.check(self.system)
         self._reads = {o: o.start(self.system) for o in self.observers}
         self._plans: dict[tuple[int, ...], dict[str, list[str]]] = {}
-        exchange = Exchange(self.system)
+        self._readings: dict[tuple[int, ...], dict[str, tuple[str, ...]]] = {}
+        exchange = self._exchange = Exchange(self.system)
         self._used = True
         started = clock.perf_counter()
         times, reports, error, stopped = [], [], None, False
@@ -483,6 +495,8 @@ class Master:
                     self._initialize(exchange)
                     self._observe(times, 0, self.t0, exchange.current)
                     for k in range(n):
+                        if self.algorithm.single_pass:
+                            exchange.reading = self._reading(exchange, self._due(k + 1))
                         outputs, report = self.algorithm.advance(
                             exchange, self.t0 + k * self.step, self.step)
                         exchange.advance(outputs)
@@ -545,22 +559,42 @@ class Master:
             outputs[name] = exchange.read(name)
         exchange.advance(outputs)
 
-    def _observe(self, times: list[float], k: int, t: float, outputs: Outputs) -> None:
-        """Call the observers due at communication point ``k`` (``Observer.every``), after
-        reading what they need that the connections did not."""
-        times.append(t)
-        due = tuple(i for i, o in enumerate(self.observers) if k % o.every == 0)
+    def _due(self, k: int) -> tuple[int, ...]:
+        """The observers due at communication point ``k`` (``Observer.every``)."""
+        return tuple(i for i, o in enumerate(self.observers) if k % o.every == 0)
+
+    def _extra(self, exchange: Exchange, due: tuple[int, ...]) -> dict[str, list[str]]:
+        """{slave: outputs} that the observers ``due`` read and no connection carries."""
         plan = self._plans.get(due)
         if plan is None:
             wanted: dict[str, dict[str, None]] = {}
             for i in due:
                 for slave, variable in self._reads[self.observers[i]]:
-                    if variable not in outputs.get(slave, {}):
+                    if variable not in exchange.needed[slave]:
                         wanted.setdefault(slave, {})[variable] = None
             plan = self._plans[due] = {slave: list(names) for slave, names in wanted.items()}
-        if plan:
+        return plan
+
+    def _reading(self, exchange: Exchange, due: tuple[int, ...]) -> dict[str, tuple[str, ...]]:
+        """``Exchange.reading`` for a step whose end the observers ``due`` record."""
+        reading = self._readings.get(due)
+        if reading is None:
+            extra = self._extra(exchange, due)
+            reading = self._readings[due] = {
+                name: exchange.needed[name] + tuple(extra.get(name, ())) for name in
+                exchange.needed}
+        return reading
+
+    def _observe(self, times: list[float], k: int, t: float, outputs: Outputs) -> None:
+        """Call the observers due at communication point ``k``, after reading what they need
+        that the last reads of the step did not bring."""
+        times.append(t)
+        due = self._due(k)
+        missing = {slave: names for slave, names in self._extra(self._exchange, due).items()
+                   if names[0] not in outputs.get(slave, {})}
+        if missing:
             outputs = {**outputs}
-            for slave, names in plan.items():
+            for slave, names in missing.items():
                 outputs[slave] = {**outputs.get(slave, {}),
                                   **self.system.slaves[slave].get_outputs(names)}
         for i in due:

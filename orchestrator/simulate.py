@@ -188,6 +188,9 @@ def simulate(scenario: Scenario, progress: bool = True) -> Run:
     return run
 
 
+_CHUNK = 64     # monolithic steps per compiled call: Ctrl-C and the progress bar in between
+
+
 def _monolithic(scenario, sys_: System, obs, s: Settings, on_step) -> Run:
     sys_.check()
     params = sys_.parameters
@@ -197,32 +200,37 @@ def _monolithic(scenario, sys_: System, obs, s: Settings, on_step) -> Run:
     times = []
     plans: dict[tuple[int, ...], dict[str, list[str]]] = {}
 
-    def observe(k: int, t: float) -> None:
+    def plan(k: int) -> tuple[tuple[int, ...], dict[str, list[str]]]:
+        """The observers due at point k and the outputs they read."""
         due = tuple(i for i, o in enumerate(obs) if k % o.every == 0)
-        if due not in plans:           # the outputs that the observers due at k read
-            plan: dict[str, list[str]] = {}
+        if due not in plans:
+            wanted: dict[str, list[str]] = {}
             for i in due:
                 for slave, name in reads[i]:
-                    if name not in plan.setdefault(slave, []):
-                        plan[slave].append(name)
-            plans[due] = plan
-        outputs = mono.outputs(plans[due])
-        times.append(t)
-        for i in due:
-            obs[i].observe(t, outputs)
+                    if name not in wanted.setdefault(slave, []):
+                        wanted[slave].append(name)
+            plans[due] = wanted
+        return due, plans[due]
+
+    def observe(k: int, outputs: dict) -> None:
+        times.append(k * s.step)
+        for i in plan(k)[0]:
+            obs[i].observe(k * s.step, outputs)
 
     try:
         with deferred_interrupt() as interrupt:
             mono.initialize(0.0)
-            observe(0, 0.0)
-            for k in range(s.steps):
-                mono.step(k * s.step, s.step)
-                steps = k + 1
-                observe(steps, steps * s.step)
+            observe(0, mono.outputs(plan(0)[1]))
+            while steps < s.steps and not interrupt["set"]:
+                n = min(_CHUNK, s.steps - steps)
+                try:
+                    mono.advance(steps, s.step, n)
+                finally:                       # the steps done before a failure count
+                    for j in range(mono.recorded):
+                        observe(steps + j + 1, mono.recorded_outputs(j, plan(steps + j + 1)[1]))
+                    steps += mono.recorded
                 if on_step:
                     on_step(steps, s.steps, steps * s.step)
-                if interrupt["set"]:
-                    break
             complete = not interrupt["set"]
     except KeyboardInterrupt:
         pass

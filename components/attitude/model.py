@@ -23,6 +23,10 @@ _TIME_TOLERANCE = 1e-9
 _AXES = ("roll", "pitch", "yaw")
 
 
+# the outputs of θ (3, 3) row-major: angles, rates, accelerations
+_THETA_OUTPUTS = tuple(f"{a}{s}" for s in ("", "_rate", "_acceleration") for a in _AXES)
+
+
 class Attitude(PortedComponent):
     """3-2-1 Euler angles of the rigid system relative to O, driven by gravity gradient and torque.
 
@@ -110,10 +114,14 @@ class Attitude(PortedComponent):
 
     def outputs(self, names=None) -> dict[str, float]:
         self._check_initialized()
-        euler, rates, accelerations = self.theta
-        out = {a: float(v) for a, v in zip(_AXES, euler)}
-        out.update({f"{a}_rate": float(v) for a, v in zip(_AXES, rates)})
-        out.update({f"{a}_acceleration": float(v) for a, v in zip(_AXES, accelerations)})
+        return self.outputs_of(self.theta, names)
+
+    def outputs_of(self, theta: np.ndarray, names=None) -> dict[str, float]:
+        """The outputs of the angles ``theta`` (3, 3): θ [rad], θ̇ [rad/s], θ̈ [rad/s²] at the
+        current inputs (a solver that steps the angles itself records them so)."""
+        euler, rates, accelerations = theta
+        values = theta.ravel().tolist()
+        out = dict(zip(_THETA_OUTPUTS, values))
         n, (jx, jy, jz) = self._orbit_rate(), self.principal_moments.tolist()
         energy, *momentum = attitude_invariants(euler, rates, jx, jy, jz, n).tolist()
         out["energy"] = energy - _rest_energy(n, jx, jy, jz)

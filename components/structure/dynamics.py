@@ -43,6 +43,16 @@ class PanelState:
         return self.copy()
 
 
+def raise_for_status(status: int, h: float) -> None:
+    """ValueError for a step that failed (``newmark_kernel`` status), naming why."""
+    if status == kernel.NOT_POSITIVE_DEFINITE:
+        raise ValueError(f"step h = {h!r} s: the step matrix lost positive definiteness")
+    if status == kernel.ATTITUDE_SINGULAR:
+        raise ValueError("step reaches pitch = ±π/2, where 3-2-1 Euler angles are singular")
+    if status == kernel.ATTITUDE_DIVERGED:
+        raise ValueError(f"step h = {h!r} s: the attitude rows do not converge")
+
+
 class PanelDynamics:
     """The δ rows of Eq. (2) with their attitude coupling, stepped by Newmark."""
 
@@ -113,17 +123,6 @@ class PanelDynamics:
                                          zero)
         return state, status == kernel.SETTLED
 
-    def step_coupled(self, state: PanelState, h: float, load: np.ndarray, theta_p, rate_p,
-                     inertia, orbit_rate: float, theta_ddot):
-        """One step of the panel and attitude rows together (the monolithic solve): ``load``
-        without attitude terms, the attitude predictors ``theta_p`` [rad], ``rate_p``
-        [rad/s], principal ``inertia`` [kg m²], ``theta_ddot`` the last θ̈ [rad/s²].
-        Returns (state, settled, θ̈ [rad/s²], coupling torque [N m]) at the end of the step."""
-        state, status, a_theta, torque = self._step(
-            state, h, load, True, np.asarray(theta_p, float), np.asarray(rate_p, float),
-            np.asarray(inertia, float), float(orbit_rate), np.asarray(theta_ddot, float))
-        return state, status == kernel.SETTLED, a_theta, torque
-
     def _step(self, state, h, load, coupled, theta_p, rate_p, inertia, orbit_rate, theta_ddot):
         h = float(h)
         factor = state.factor
@@ -132,13 +131,38 @@ class PanelDynamics:
         d, v, a, members, r_cap, f_cap, size, a_theta, torque, status = kernel.panel_step(
             self._data(h), self._compliance(h), state.d, state.v, state.a, h, load,
             *factor[1:], coupled, theta_p, rate_p, inertia, orbit_rate, theta_ddot)
-        if status == kernel.NOT_POSITIVE_DEFINITE:
-            raise ValueError(f"step h = {h!r} s: the step matrix lost positive definiteness")
-        if status == kernel.ATTITUDE_SINGULAR:
-            raise ValueError("step reaches pitch = ±π/2, where 3-2-1 Euler angles are singular")
-        if status == kernel.ATTITUDE_DIVERGED:
-            raise ValueError(f"step h = {h!r} s: the attitude rows do not converge")
+        raise_for_status(status, h)
         return PanelState(d, v, a, (h, members, r_cap, f_cap, size)), status, a_theta, torque
+
+    def run_coupled(self, state: PanelState, h: float, substeps: int, theta, inertia,
+                    orbit_rate: float, delta_T: np.ndarray):
+        """``len(delta_T) − 1`` steps of ``h`` [s] of the panel and attitude rows together,
+        in ``substeps`` coupled sub-steps each (``newmark_kernel.coupled_steps``), δT [K]
+        ramped over each step from ``delta_T[j]`` to ``delta_T[j + 1]``; ``theta`` (3, 3) θ,
+        θ̇, θ̈ at the start [rad, rad/s, rad/s²]. Returns (state, θ, records, steps done,
+        error): records (flat outputs, θ, torque [N m], unsettled sub-steps) per step done;
+        error the ValueError of a failed step (the state is then at its start), or None."""
+        dt = float(h) / substeps
+        factor = state.factor
+        if factor is None or factor[0] != dt:
+            factor = self._initial_factor(dt)
+        n = len(delta_T) - 1
+        data0 = self._data(0.0)
+        flat = np.empty((n, len(kernel.OUTPUT_SCALARS) + 2 * data0.tether_dofs.size))
+        thetas, torques, unsettled = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty(n, int)
+        d, v, a, members, r_cap, f_cap, size, theta, done, status = kernel.coupled_steps(
+            self._data(dt), data0, self._compliance(dt), dt, substeps, state.d, state.v,
+            state.a, *factor[1:], np.asarray(theta, float), np.asarray(inertia, float),
+            float(orbit_rate), self.load_tidal, self.load_per_kelvin,
+            np.asarray(delta_T, float), flat, thetas, torques, unsettled)
+        error = None
+        try:
+            raise_for_status(status, dt)
+        except ValueError as exc:
+            error = exc
+        state = PanelState(d, v, a, (dt, members, r_cap, f_cap, size))
+        return state, theta, (flat[:done], thetas[:done], torques[:done], unsettled[:done]), \
+            done, error
 
     def _initial_factor(self, h: float) -> tuple:
         """The factor state before a first step of ``h`` [s]: no tether in the capacitance."""

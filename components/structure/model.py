@@ -172,7 +172,12 @@ class Structure(PortedComponent):
     def outputs(self, names=None) -> dict:
         if self.dynamics is None:
             raise RuntimeError("Structure: call initialize(t0) before outputs")
-        values = self._flat_outputs()
+        return self.outputs_of(self._flat_outputs(), self.unsettled, names)
+
+    def outputs_of(self, values: list[float], unsettled: int, names=None) -> dict:
+        """The outputs of the flat ``values`` of ``PanelDynamics.outputs`` and the count of
+        sub-steps that did not settle (a solver that steps the panel itself records them
+        so)."""
         shape = self.dynamics.model.tethers.stiffness.shape
         if names is None:
             out = dict(zip(self._output_names(shape), values))
@@ -183,7 +188,7 @@ class Structure(PortedComponent):
         if "slack_count" in out:
             out["slack_count"] = int(out["slack_count"])
         if names is None or "unsettled_substeps" in names:
-            out["unsettled_substeps"] = int(self.unsettled)
+            out["unsettled_substeps"] = int(unsettled)
         return out
 
     def _flat_outputs(self) -> list[float]:

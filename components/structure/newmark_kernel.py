@@ -475,3 +475,45 @@ def panel_step(data: StepData, comp: Compliance, d, v, a, h, load, members, r_ca
         break
     return (d1, v1, acc, members, r_cap, f_cap, size, a_theta, torque,
             SETTLED if settled else UNSETTLED)
+
+
+
+@njit(cache=True)
+def coupled_steps(data: StepData, outputs_data: StepData, comp: Compliance, dt, substeps,
+                  d, v, a, members, r_cap, f_cap, size, theta, inertia, orbit_rate,
+                  load_tidal, load_per_kelvin, delta_T, out_flat, out_theta, out_torque,
+                  out_unsettled):
+    """The monolithic solve's time loop, compiled: ``delta_T.size − 1`` communication steps
+    of ``substeps`` coupled sub-steps of ``dt`` [s] each (``panel_step``; ``data`` is the
+    step data of ``dt``), δT [K] ramped linearly from ``delta_T[j]`` to ``delta_T[j + 1]``
+    over step j, the load f(δT) = ``load_tidal`` + δT ``load_per_kelvin``.
+
+    ``theta`` (3, 3): θ [rad], θ̇ [rad/s], θ̈ [rad/s²] at the start. At the end of step j it
+    records the Structure's flat outputs (``panel_outputs``) in ``out_flat[j]``, θ in
+    ``out_theta[j]``, the coupling torque [N m] in ``out_torque[j]`` and the sub-steps that
+    did not settle, counted from the start, in ``out_unsettled[j]``. Returns (d, v, a,
+    members, r_cap, f_cap, size, θ, steps done, status): a status other than SETTLED stops
+    the loop at the failing step, with the state at its start."""
+    unsettled = 0
+    theta = theta.copy()
+    torque, load = np.zeros(3), load_tidal.copy()
+    for j in range(delta_T.size - 1):
+        start, end = delta_T[j], delta_T[j + 1]
+        for k in range(1, substeps + 1):
+            delta = start + (end - start) * k / substeps
+            load = load_tidal + delta * load_per_kelvin
+            theta_p, rate_p = predict(theta[0], theta[1], theta[2], dt)
+            (d1, v1, a1, members1, r1, f1, size1, a_theta, torque,
+             status) = panel_step(data, comp, d, v, a, dt, load, members, r_cap, f_cap, size,
+                                  True, theta_p, rate_p, inertia, orbit_rate, theta[2])
+            if status != SETTLED and status != UNSETTLED:
+                return d, v, a, members, r_cap, f_cap, size, theta, j, status
+            unsettled += status == UNSETTLED
+            d, v, a, members, r_cap, f_cap, size = d1, v1, a1, members1, r1, f1, size1
+            theta[0], theta[1] = correct(theta_p, rate_p, a_theta, dt)
+            theta[2] = a_theta
+        out_flat[j] = panel_outputs(outputs_data, d, v, a, theta[0], theta[1], load)
+        out_theta[j] = theta
+        out_torque[j] = torque
+        out_unsettled[j] = unsettled
+    return d, v, a, members, r_cap, f_cap, size, theta, delta_T.size - 1, SETTLED

@@ -26,9 +26,11 @@ def test_free_pitch_oscillation_has_the_gyroscopic_modal_frequency(solved):
     system.initialize(0.0)
     pitch = [system.outputs()["Attitude"]["pitch"]]
     steps = 620
-    for k in range(steps):
-        system.step(k * h, h)
-        pitch.append(system.outputs()["Attitude"]["pitch"])
+    for k in range(0, steps, 100):                 # in chunks, as a run does
+        system.advance(k, h, min(100, steps - k))
+        pitch += [system.recorded_outputs(j, {"Attitude": ["pitch"]})["Attitude"]["pitch"]
+                  for j in range(system.recorded)]
+    assert pitch[-1] == system.outputs()["Attitude"]["pitch"]
     t, y = h * np.arange(steps + 1), np.array(pitch)
     k = np.nonzero((y[:-1] > 0.0) & (y[1:] <= 0.0))[0]
     crossings = t[k] + y[k] * h / (y[k] - y[k + 1])

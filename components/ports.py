@@ -136,7 +136,8 @@ class PortedComponent(abc.ABC):
 
     def get_state(self) -> dict:
         """A deep copy of everything that evolves (inputs, time and internal arrays)."""
-        return copy.deepcopy({k: v for k, v in vars(self).items() if k not in self._static_attrs()})
+        skip = self._static_attrs() | self._cache_attrs()
+        return copy.deepcopy({k: v for k, v in vars(self).items() if k not in skip})
 
     def set_state(self, state: dict) -> None:
         vars(self).update(copy.deepcopy(state))
@@ -144,3 +145,8 @@ class PortedComponent(abc.ABC):
     def _static_attrs(self) -> set[str]:
         """Attributes that never change after construction (not copied by ``get_state``)."""
         return {"parameters"}
+
+    def _cache_attrs(self) -> set[str]:
+        """Caches derived from the state, keyed so that they miss after ``set_state`` (not
+        copied by ``get_state`` either)."""
+        return set()

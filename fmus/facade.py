@@ -88,6 +88,7 @@ class ComponentSlave(Fmi2Slave):
         self.initializing = False                  # between enter/exitInitializationMode
         self._built_from: tuple | None = None      # what the last construction was built from
         self._output_names = frozenset(p.name for p in self.component.ports("output"))
+        self._settable = tuple(p.name for p in self.component.PORTS if p.causality != "output")
         self._checked_model = None                 # the model whose output names were checked
         self._fresh: set[str] | None = None        # outputs current since the last step
         #                                            (None: all of them)
@@ -234,14 +235,16 @@ class ComponentSlave(Fmi2Slave):
         return True
 
     def _get_fmu_state(self) -> dict:
-        """The whole state: the component's evolving state and every variable's value."""
+        """The whole state: the component's evolving state and the values of the parameters
+        and inputs (the outputs follow from the state, recomputed on demand after a restore)."""
         model_state = None if self.model is None else self.model.get_state()
-        return {"model": model_state, "values": dict(self.values)}
+        return {"model": model_state,
+                "values": {name: self.values[name] for name in self._settable}}
 
     def _set_fmu_state(self, state: dict) -> None:
         if state["model"] is not None:
             self.model.set_state(state["model"])
-        self.values = dict(state["values"])
+        self.values.update(state["values"])
         self._fresh = None if self.model is None else set()   # outputs of the restored state
 
     @staticmethod

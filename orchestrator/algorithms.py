@@ -203,11 +203,18 @@ class GaussSeidel(Algorithm):
 
 
 def _sequential_pass(exchange: Exchange, order: list[str], t: float, h: float,
-                     guess: Callable[[int], Any]) -> tuple[Outputs, dict[int, Any]]:
-    """One Gauss-Seidel pass; ``guess(i)`` gives connection ``i`` while its source waits."""
-    outputs: Outputs = {}
+                     guess: Callable[[int], Any], kept: Outputs | None = None
+                     ) -> tuple[Outputs, dict[int, Any]]:
+    """One Gauss-Seidel pass; ``guess(i)`` gives connection ``i`` while its source waits;
+    the slaves in ``kept`` have stepped already (these are their outputs)."""
+    outputs: Outputs = dict(kept or {})
     used: dict[int, Any] = {}
     for name in order:
+        if kept and name in kept:             # its inputs come from kept slaves only
+            for i in exchange.into[name]:
+                link = exchange.links[i]
+                used[i] = outputs[link.source_slave][link.source_variable]
+            continue
         for i in exchange.into[name]:
             link = exchange.links[i]
             stepped = link.source_slave in outputs
@@ -227,7 +234,8 @@ class IterativeGaussSeidel(GaussSeidel):
     Each step saves every slave's state, runs a pass (the first with linearly extrapolated
     inputs), and restores and repeats while the residual exceeds ``tolerance``, at most
     ``max_iterations`` passes; the last pass is kept and its residual reported. Every slave
-    must be able to roll back. The inputs a pass must guess g (those fed by slaves later in
+    must be able to roll back. A slave whose inputs cannot change between passes (no inputs,
+    or only from such slaves before it: the Environment) steps once and is not rolled back. The inputs a pass must guess g (those fed by slaves later in
     the order) are updated from the residual r = (pass output − g) by
 
     - "quasi-newton" (default): g ← g − J⁻¹ r with a Broyden estimate J of ∂r/∂g, started at
@@ -271,8 +279,21 @@ class IterativeGaussSeidel(GaussSeidel):
             raise ValueError(f"iterative Gauss-Seidel needs rollback, but slave {fixed[0]!r} "
                              "cannot save and restore its state")
 
+    def _fixed(self, exchange: Exchange) -> set[str]:
+        """Slaves whose inputs are the same in every pass: each of their sources is fixed too
+        and steps before them (a slave without inputs is fixed). They step once per
+        communication step and are neither saved nor restored."""
+        fixed: set[str] = set()
+        for position, name in enumerate(self._order):
+            sources = [exchange.links[i].source_slave for i in exchange.into[name]]
+            if all(source in fixed and self._order.index(source) < position
+                   for source in sources):
+                fixed.add(name)
+        return fixed
+
     def advance(self, exchange: Exchange, t: float, h: float) -> tuple[Outputs, StepReport]:
-        slaves = [exchange.slaves[name] for name in self._order]
+        fixed = self._fixed(exchange)
+        slaves = [exchange.slaves[name] for name in self._order if name not in fixed]
         tokens = [slave.save_state() for slave in slaves]
         guesses: dict[int, Any] = {}          # the guessed inputs of the next pass
         guessed: list[int] = []               # connections guessed in this pass
@@ -282,16 +303,18 @@ class IterativeGaussSeidel(GaussSeidel):
             return guesses[i] if i in guesses else exchange.predict(i, "linear")
 
         iteration, omega, previous = 0, 1.0, None
+        kept: Outputs = {}                    # the fixed slaves' outputs, after pass 1
         try:
             while True:
                 iteration += 1
                 guessed.clear()
-                outputs, used = _sequential_pass(exchange, self._order, t, h, guess)
+                outputs, used = _sequential_pass(exchange, self._order, t, h, guess, kept)
                 report = exchange.compare(outputs, used, iteration)
                 if report.residual <= self.tolerance or iteration == self.max_iterations:
                     return outputs, report
                 for slave, token in zip(slaves, tokens):
                     slave.restore_state(token)
+                kept = {name: outputs[name] for name in fixed}
                 real = [i for i in guessed if exchange.links[i].real]
                 g = np.array([used[i] for i in real], float)
                 r = np.array([exchange.source_value(outputs, i) for i in real], float) - g

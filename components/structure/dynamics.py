@@ -69,6 +69,9 @@ class PanelDynamics:
         self.tether_dofs = model.tether_dofs - N_ATTITUDE
         self.load_tidal = model.load(0.0)[p]
         self.load_per_kelvin = model.load(1.0)[p] - self.load_tidal
+        self._load_columns = np.column_stack((self.load_tidal, self.load_per_kelvin,
+                                              self.mass_coupling, self.gyro_coupling,
+                                              self.stiff_coupling))
         self._steps: dict[float, kernel.StepData] = {}
         self._compliances: dict[float, kernel.Compliance] = {}
         self._mass_solve = None
@@ -82,9 +85,13 @@ class PanelDynamics:
         return self.internal_force(taut, d, np.zeros_like(d))
 
     def external_load(self, delta_T: float, theta, theta_dot, theta_ddot) -> np.ndarray:
-        """f_δ(δT) − M_δθ θ̈ − G_δθ θ̇ − K_δθ θ [N, N m]."""
-        return (self.load(delta_T) - self.mass_coupling @ theta_ddot
-                - self.gyro_coupling @ theta_dot - self.stiff_coupling @ theta)
+        """f_δ(δT) − M_δθ θ̈ − G_δθ θ̇ − K_δθ θ [N, N m], as one product with the columns
+        [f(0), ∂f/∂δT, M_δθ, G_δθ, K_δθ]."""
+        weights = np.empty(11)
+        weights[0], weights[1] = 1.0, delta_T
+        weights[2:5], weights[5:8], weights[8:] = theta_ddot, theta_dot, theta
+        weights[2:] *= -1.0
+        return self._load_columns @ weights
 
     def outputs(self, state: PanelState, theta, theta_dot, delta_T: float) -> np.ndarray:
         """The Structure's outputs of ``state``, flat (``newmark_kernel.panel_outputs``)."""

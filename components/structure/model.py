@@ -117,6 +117,9 @@ class Structure(PortedComponent):
         return super()._static_attrs() | {"params", "dynamics", "max_substep", "static_key",
                                           "equilibrium_d"}
 
+    def _cache_attrs(self) -> set[str]:
+        return {"_outputs_of"}          # keyed by the state object, which set_state replaces
+
     def _angles(self, inputs: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(θ [rad], θ̇ [rad/s], θ̈ [rad/s²]) of ``inputs``."""
         return tuple(np.array([inputs[name] for name in names]) for names in _ANGLE_INPUTS)

@@ -204,3 +204,7 @@ class SpySlave(InProcessSlave):
     def do_step(self, t, h):
         self.events.append((self.name, "do_step", t))
         super().do_step(t, h)
+
+    def restore_state(self, token):
+        self.events.append((self.name, "restore_state", None))
+        super().restore_state(token)

@@ -93,10 +93,14 @@ def test_iterative_scheme_rolls_back_every_repeated_pass():
     n = 6
     result = Master(system, IterativeGaussSeidel(["probe", "source"], 1e-12, 5), 0.5,
                     observers=[Recorder()]).run(n * 0.5)
-    passes = [name for name, call, _ in events if call == "do_step"].count("source")
-    assert passes == result.iterations.sum() > n, "some steps were repeated"
+    steps = [name for name, call, _ in events if call == "do_step"]
+    restores = [name for name, call, _ in events if call == "restore_state"]
+    assert steps.count("probe") == result.iterations.sum() > n, "some steps were repeated"
+    assert restores.count("probe") == result.iterations.sum() - n, "rolled back before each"
+    # the source has no inputs: the same in every pass, so it steps once and stays
+    assert steps.count("source") == n and "source" not in restores
     np.testing.assert_array_equal(result.records["source.steps"], np.arange(n + 1),
-                                  err_msg="a restored state counts each step once")
+                                  err_msg="each step counted once")
     np.testing.assert_array_equal(result.records["probe.seen"], result.records["source.y"],
                                   err_msg="converged: the probe sees y(t_{k+1})")
     assert result.max_interface_residual <= 1e-12

@@ -4,7 +4,9 @@ Targets (issue 4): monolithic < 5 s, co-simulation within 1.5 × of it.
 
 This shared 2-core machine's speed drifts by ±30 % from hour to hour, so the run starts with a
 reference: the time of one band solve of the panel's step matrix (720 DOFs, half-bandwidth 50;
-~30 µs when the machine is quiet), which the time step does about three times a step.
+~30 µs when the machine is quiet), which the time step does once a step. The band mat-vecs and
+the tether responses are memory-bound, which the reference does not see: runs minutes apart
+differ by up to 25 %.
 Run by hand: python benchmarks/bench_dynamics.py [orbits]"""
 import sys
 import time
@@ -39,7 +41,7 @@ def reference_solve_us(repeats: int = 2000) -> float:
     """Best-of-5 time [µs] of one band solve with the all-taut step matrix of a 5 s step."""
     structure = Structure()
     structure.initialize(0.0)
-    factor = structure.dynamics._compliance(5.0).u
+    factor = structure.dynamics._compliance(5.0)[1].u      # all taut
     b = np.ones((1, factor.shape[0]))
     cho_solve_banded(factor, b)
     best = np.inf

@@ -158,7 +158,7 @@ def main(argv=None) -> None:
                 changes = sum(a != b for a, b in zip(slack, slack[1:]))
                 notes.append(f"{label}: slack count {min(slack)}–{max(slack)}, changed in "
                              f"{changes} of {steps} steps, "
-                             f"{model.state.factor[4]} tethers in the last "
+                             f"{model.state.factor[5]} tethers differing from the base in the last "
                              f"capacitance (direct run); initialisation FMU {fmu_init:.2f} s,"
                              f" direct {dir_init:.2f} s; one 5 s step costs {fm * 1e3:.2f} ms "
                              f"mean, {fmed * 1e3:.2f} ms median, {max(fmu_t) * 1e3:.1f} ms max "

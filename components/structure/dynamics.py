@@ -6,8 +6,9 @@ Newmark average acceleration (``components.newmark``). Each step enforces the eq
 with the attitude inputs held at their end-of-step values, so a master that iterates the
 attitude to convergence reproduces the monolithic Newmark solution. The taut set is resolved
 inside each step (it must agree with the sign of w at the end of the step); a taut set is
-solved by Woodbury's identity from the all-slack step matrix, factored once per h, with the
-Cholesky factor of the capacitance updated per tether that changes state
+solved by Woodbury's identity from the all-slack or the all-taut step matrix (the nearer),
+factored once per h, with the Cholesky factor of the capacitance updated per tether that
+changes state
 (``newmark_kernel``); that factor is part of the state, so that a restored state repeats a
 step bit for bit.
 """
@@ -27,9 +28,11 @@ from components.structure.floating_frame import N_ATTITUDE, FloatingFrameModel
 @dataclass
 class PanelState:
     """δ [m, rad], δ̇ [m/s, rad/s], δ̈ [m/s², rad/s²] on the panel DOFs; ``factor``, the
-    step matrix's factor state after the last step (h, U, slack mask, updates, P⁻¹[u; X]),
-    which the next step updates (None before the first). The factor's arrays are never
-    written in place (a step makes new ones), so copies of a state share them."""
+    step's factor state after the last step, (h, base, members, R, F, size): the base (all
+    slack or all taut) and the capacitance of the tethers that differ from it
+    (``newmark_kernel.capacitance``), which the next step updates (None before the first).
+    The factor's arrays are never written in place (a step copies them), so copies of a
+    state share them."""
 
     d: np.ndarray
     v: np.ndarray
@@ -73,7 +76,7 @@ class PanelDynamics:
                                               self.mass_coupling, self.gyro_coupling,
                                               self.stiff_coupling))
         self._steps: dict[float, kernel.StepData] = {}
-        self._compliances: dict[float, kernel.Compliance] = {}
+        self._compliances: dict[float, tuple[kernel.Compliance, kernel.Compliance]] = {}
         self._mass_solve = None
 
     def internal_force(self, taut: np.ndarray, d: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -135,11 +138,13 @@ class PanelDynamics:
         factor = state.factor
         if factor is None or factor[0] != h:
             factor = self._initial_factor(h)
-        d, v, a, members, r_cap, f_cap, size, a_theta, torque, status = kernel.panel_step(
-            self._data(h), self._compliance(h), state.d, state.v, state.a, h, load,
-            *factor[1:], coupled, theta_p, rate_p, inertia, orbit_rate, theta_ddot)
+        d, v, a, base, members, r_cap, f_cap, size, a_theta, torque, status = \
+            kernel.panel_step(self._data(h), self._compliance(h), state.d, state.v, state.a, h,
+                              load, *factor[1:], coupled, theta_p, rate_p, inertia, orbit_rate,
+                              theta_ddot)
         raise_for_status(status, h)
-        return PanelState(d, v, a, (h, members, r_cap, f_cap, size)), status, a_theta, torque
+        return (PanelState(d, v, a, (h, base, members, r_cap, f_cap, size)), status, a_theta,
+                torque)
 
     def run_coupled(self, state: PanelState, h: float, substeps: int, theta, inertia,
                     orbit_rate: float, delta_T: np.ndarray):
@@ -157,7 +162,7 @@ class PanelDynamics:
         data0 = self._data(0.0)
         flat = np.empty((n, len(kernel.OUTPUT_SCALARS) + 2 * data0.tether_dofs.size))
         thetas, torques, unsettled = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty(n, int)
-        d, v, a, members, r_cap, f_cap, size, theta, done, status = kernel.coupled_steps(
+        d, v, a, base, members, r_cap, f_cap, size, theta, done, status = kernel.coupled_steps(
             self._data(dt), data0, self._compliance(dt), dt, substeps, state.d, state.v,
             state.a, *factor[1:], np.asarray(theta, float), np.asarray(inertia, float),
             float(orbit_rate), self.load_tidal, self.load_per_kelvin,
@@ -167,21 +172,27 @@ class PanelDynamics:
             raise_for_status(status, dt)
         except ValueError as exc:
             error = exc
-        state = PanelState(d, v, a, (dt, members, r_cap, f_cap, size))
+        state = PanelState(d, v, a, (dt, base, members, r_cap, f_cap, size))
         return state, theta, (flat[:done], thetas[:done], torques[:done], unsettled[:done]), \
             done, error
 
     def _initial_factor(self, h: float) -> tuple:
-        """The factor state before a first step of ``h`` [s]: no tether in the capacitance."""
-        return h, np.zeros(0, dtype=np.int64), np.zeros((0, 0)), np.zeros((0, 8)), 0
+        """The factor state before a first step of ``h`` [s]: the all-taut base (index 1), no
+        tether differing from it yet."""
+        return h, 1, np.zeros(0, dtype=np.int64), np.zeros((0, 0)), np.zeros((0, 8)), 0
 
-    def _compliance(self, h: float) -> kernel.Compliance:
-        """The all-slack step matrix of ``h`` [s], factored, and its tether responses."""
+    def _compliance(self, h: float) -> tuple[kernel.Compliance, kernel.Compliance]:
+        """The step matrix of ``h`` [s] with every tether slack and with every one taut,
+        factored, and their tether responses."""
         if h not in self._compliances:
-            comp, ok = kernel.compliance(self._data(h))
-            if not ok:
-                raise ValueError(f"step h = {h!r} s: the step matrix is not positive definite")
-            self._compliances[h] = comp
+            pair = []
+            for slack in (True, False):
+                comp, ok = kernel.compliance(self._data(h), slack)
+                if not ok:
+                    raise ValueError(f"step h = {h!r} s: the step matrix is not positive "
+                                     f"definite")
+                pair.append(comp)
+            self._compliances[h] = tuple(pair)
         return self._compliances[h]
 
     def _data(self, h: float) -> kernel.StepData:

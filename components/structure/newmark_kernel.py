@@ -18,9 +18,12 @@ slack deletes its row and column, one going taut appends them, O(|T|²) each
 (``capacitance``). Sherman–Morrison adds the rank-one term.
 
 Coupled with the attitude (the monolithic solve), δ̈ = a₀ + B θ̈ with B = −S⁻¹ X,
-X = M_δθ + γh G_δθ + βh² K_δθ: the base keeps P₀⁻¹ X, the coupling torque is affine in θ̈ and
-the three attitude rows are solved by Newton (``coupled_attitude_acceleration``). Compiled with
-numba: at 720 DOFs the per-call overhead of numpy and scipy would be most of a step.
+X = M_δθ + γh G_δθ + βh² K_δθ: the compliance keeps P₀⁻¹ X, the coupling torque is affine in
+θ̈ and the three attitude rows are solved by Newton (``coupled_attitude_acceleration``); C⁻¹
+enters only through dot products of forward solutions R⁻ᵀ b (C = RᵀR), those of the fixed
+right-hand sides carried along with R. Compiled with numba: at 720 DOFs the per-call overhead
+of numpy and scipy would be most of a step (``coupled_steps`` compiles the monolithic time
+loop too).
 """
 from __future__ import annotations
 
@@ -37,6 +40,7 @@ from components.structure.tethers import is_taut, tether_tension, vertical_force
 
 _MAX_SLACK_ITERATIONS = 30
 _ROOM = 16             # spare rows and columns of a capacitance's arrays
+_SWITCH = 0.6          # share of differing tethers above which a step changes base
 
 # the scalars at the head of ``panel_outputs``, in order; w and tension per tether follow
 OUTPUT_SCALARS = ("torque_x", "torque_y", "torque_z", "max_tension", "slack_count",
@@ -77,9 +81,10 @@ class StepData(NamedTuple):
 
 
 class Compliance(NamedTuple):
-    """P₀, S's sparse part with every tether slack, factored, and its responses that every
-    taut set reuses (one h)."""
+    """P₀, S's sparse part with every tether slack (sign +1) or every tether taut (sign −1),
+    factored, and its responses that every taut set reuses (one h)."""
 
+    sign: float          # σ: P(T) = P₀ + σ Σ_{t ∈ M} κ_t e_t e_tᵀ, M the tethers unlike P₀'s
     u: np.ndarray        # banded Cholesky factor of P₀ (rows layout)
     z: np.ndarray        # (m, N) Z_t = P₀⁻¹ e_t: the response to a unit pull at tether t
     z_w: np.ndarray      # (m, m) W = Eᵀ P₀⁻¹ E: Z_t at the tether DOFs (symmetric)
@@ -189,10 +194,11 @@ def refactor(data: StepData, removed: np.ndarray) -> tuple[np.ndarray, bool]:
 
 
 @njit(cache=True)
-def compliance(data: StepData) -> tuple[Compliance, bool]:
-    """The ``Compliance`` of the step matrix, and whether P₀ is positive definite."""
+def compliance(data: StepData, slack: bool) -> tuple[Compliance, bool]:
+    """The ``Compliance`` of the step matrix with every tether ``slack`` (or every one taut),
+    and whether that P₀ is positive definite."""
     m, n = data.tether_dofs.size, data.step_u.size
-    u, ok = refactor(data, np.ones(m, dtype=np.bool_))
+    u, ok = refactor(data, np.ones(m, dtype=np.bool_) if slack else np.zeros(m, dtype=np.bool_))
     rhs = np.zeros((m + 4, n))
     for t in range(m):
         rhs[t, data.tether_dofs[t]] = 1.0
@@ -212,24 +218,26 @@ def compliance(data: StepData) -> tuple[Compliance, bool]:
     border[:, :4] = aux_w.T
     border[:, 4] = z_u
     border[:, 5:] = z_y
-    return Compliance(u, z, z_w, z_u, z_y, aux, aux_w, aux @ data.step_u,
-                      np.ascontiguousarray(aux @ data.torque_rows.T), border), ok
+    return Compliance(1.0 if slack else -1.0, u, z, z_w, z_u, z_y, aux, aux_w,
+                      aux @ data.step_u, np.ascontiguousarray(aux @ data.torque_rows.T),
+                      border), ok
 
 
 @njit(cache=True, fastmath=True)
 def capacitance(data: StepData, comp: Compliance, members: np.ndarray, r: np.ndarray,
-                f: np.ndarray, size: int, taut: np.ndarray):
-    """(members, R, F, size, ok): the capacitance C = K_T⁻¹ + W[T, T] = RᵀR of the taut set
-    ``taut`` (R upper, rows and columns in the order of ``members``), and F = R⁻ᵀ B_T with B
-    the ``border`` columns, updated in place from those of the previous set (the leading
-    ``size`` entries; new arrays when they have no room). A member gone slack is deleted
-    (Givens rotations of the rows after it, applied to F too), a new one appended (a forward
-    solve), O(k²) each; ok False if C lost definiteness (the arrays are then spoilt)."""
+                f: np.ndarray, size: int, wanted: np.ndarray):
+    """(members, R, F, size, ok): the capacitance C = K_M⁻¹ + σ W[M, M] = RᵀR of the tethers
+    M = ``wanted`` that differ from P₀ (R upper, rows and columns in the order of
+    ``members``), and F = R⁻ᵀ B_M with B the ``border`` columns, updated in place from those
+    of the previous set (the leading ``size`` entries; new arrays when they have no room).
+    A member that leaves is deleted (Givens rotations of the rows after it, applied to F
+    too), a new one appended (a forward solve), O(k²) each; ok False if C lost definiteness
+    (the arrays are then spoilt)."""
     active = members[:size]
-    counted = taut & (data.step_k > 0.0)
-    if size == np.count_nonzero(counted) and np.all(taut[active]):
+    counted = wanted & (data.step_k > 0.0)
+    if size == np.count_nonzero(counted) and np.all(wanted[active]):
         return members, r, f, size, True
-    inside = np.zeros(taut.size, dtype=np.bool_)
+    inside = np.zeros(wanted.size, dtype=np.bool_)
     inside[active] = True
     new = np.flatnonzero(counted & ~inside)
     if size + new.size > members.size:       # room for the insertions, and some more
@@ -238,8 +246,9 @@ def capacitance(data: StepData, comp: Compliance, members: np.ndarray, r: np.nda
         grown_f = np.zeros((room, f.shape[1]))
         grown_m[:size], grown_r[:size, :size], grown_f[:size] = active, r[:size, :size], f[:size]
         members, r, f = grown_m, grown_r, grown_f
-    keep = taut[members[:size]]
+    keep = wanted[members[:size]]
     width = f.shape[1]
+    sign = comp.sign
     for j in range(size - 1, -1, -1):       # deletions, last first: positions stay valid
         if keep[j]:
             continue
@@ -275,16 +284,16 @@ def capacitance(data: StepData, comp: Compliance, members: np.ndarray, r: np.nda
                 value = cos * fi[col] + sin * phi[col]
                 phi[col] = cos * phi[col] - sin * fi[col]
                 fi[col] = value
-    for t in new:                            # insertions: Rᵀ ρ = W[members, t], appended
+    for t in new:                            # insertions: Rᵀ ρ = σ W[members, t], appended
         column = np.empty(size)
         for i in range(size):
-            column[i] = comp.z_w[t, members[i]]
+            column[i] = sign * comp.z_w[t, members[i]]
         for i in range(size):
             column[i] /= r[i, i]
             ci, row = column[i], r[i]
             for col in range(i + 1, size):
                 column[col] -= row[col] * ci
-        pivot = comp.z_w[t, t] + 1.0 / data.step_k[t] - np.dot(column, column)
+        pivot = sign * comp.z_w[t, t] + 1.0 / data.step_k[t] - np.dot(column, column)
         if not pivot > 0.0:
             return members, r, f, size, False
         diagonal = np.sqrt(pivot)
@@ -383,18 +392,26 @@ def _gram(f: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True)
-def panel_step(data: StepData, comp: Compliance, d, v, a, h, load, members, r_cap, f_cap,
+def panel_step(data: StepData, comps, d, v, a, h, load, base, members, r_cap, f_cap,
                size, coupled, theta_p, rate_p, inertia, orbit_rate, theta_ddot):
     """One Newmark step of ``h`` [s] under the end-of-step ``load`` [N].
 
-    (members, r_cap, f_cap, size): the capacitance of the last step's taut set
-    (``capacitance``), which the step copies before it updates it.
+    ``comps``: the all-slack and the all-taut ``Compliance``; (base, members, r_cap, f_cap,
+    size): which of them the last step used and the capacitance of its tethers that differ
+    from it (``capacitance``), which the step copies before it updates it. When more than
+    ``_SWITCH`` of the tethers differ, the step moves to the other base.
     Coupled: ``theta_p``, ``rate_p`` are the attitude predictors, ``theta_ddot`` the last θ̈
-    (Newton's start), ``inertia`` the principal moments [kg m²]. Returns (d, v, a, members,
-    r_cap, f_cap, θ̈, torque, status): for a coupled step θ̈ [rad/s²] and the coupling
-    torque [N m] at its end.
+    (Newton's start), ``inertia`` the principal moments [kg m²]. Returns (d, v, a, base,
+    members, r_cap, f_cap, size, θ̈, torque, status): for a coupled step θ̈ [rad/s²] and the coupling
+    torque [N m] at its end. A taut set still alternating after ``_MAX_SLACK_ITERATIONS``
+    (a tether whose end w changes sign with its own state) keeps the last solution, UNSETTLED.
     """
     dofs = data.tether_dofs
+    if size > _SWITCH * dofs.size:     # the other base is nearer: its capacitance afresh
+        base, size = 1 - base, 0
+        members, r_cap, f_cap = np.empty(0, dtype=np.int64), np.zeros((0, 0)), f_cap[:0]
+    comp = comps[base]
+    sign = comp.sign
     room = min(members.size, size + _ROOM)
     members, r_cap = members[:room].copy(), r_cap[:room, :room].copy()
     f_cap = f_cap[:room].copy()
@@ -408,7 +425,11 @@ def panel_step(data: StepData, comp: Compliance, d, v, a, h, load, members, r_ca
     pull = data.tether_k * (data.rayleigh_beta * v_p[dofs] + d_p[dofs])
     # the torque of the predictors: τ = −Y δ̈ − (G_θδ ṽ + K_θδ d̃)
     tau_p = -(_times(data.gyro_coupling, v_p) + _times(data.stiff_coupling, d_p))
-    y = _solve(data, comp.u, r_free.reshape(1, -1))[0]        # P₀⁻¹ r_free
+    r_base = r_free.copy()             # P₀'s own right-hand side: its taut tethers pull
+    if sign < 0.0:
+        for t in range(dofs.size):
+            r_base[dofs[t]] -= pull[t]
+    y = _solve(data, comp.u, r_base.reshape(1, -1))[0]        # P₀⁻¹ r_base
     y_w, y_u, y_y = y[dofs], np.dot(data.step_u, y), _times(data.torque_rows, y)
     w_p = d_p[dofs]
     a_theta, torque = theta_ddot.copy(), np.zeros(3)
@@ -418,17 +439,19 @@ def panel_step(data: StepData, comp: Compliance, d, v, a, h, load, members, r_ca
     lam = np.zeros(4)        # δ̈ = y − Σ_c λ_c aux_c + Z_T coef, and g likewise in F
     for iteration in range(_MAX_SLACK_ITERATIONS):
         members, r_cap, f_cap, size, ok = capacitance(data, comp, members, r_cap, f_cap, size,
-                                                      taut)
+                                                      taut if sign > 0.0 else ~taut)
         if not ok:
-            return d, v, a, members, r_cap, f_cap, size, a_theta, torque, NOT_POSITIVE_DEFINITE
+            return (d, v, a, base, members, r_cap, f_cap, size, a_theta, torque,
+                    NOT_POSITIVE_DEFINITE)
         active = members[:size]
-        # every solution below is (a P₀⁻¹ vector) + Z_T (coefficients): the right-hand side
-        # r_free − E_T pull_T gives P₀⁻¹ of it = y + Z_T q, q = −pull_T, and
-        # P(T)⁻¹ b = P₀⁻¹ b − Z_T C⁻¹ (P₀⁻¹ b)_T; C⁻¹'s bilinear forms are dot products
-        # of forward solutions R⁻ᵀ b (the border's, F, kept with C)
-        q = -pull[active]
+        # every solution below is (a P₀⁻¹ vector) + Z_M (coefficients), M the members: the
+        # right-hand side r(T) = r_base − σ E_M pull_M gives P₀⁻¹ of it = y + Z_M q,
+        # q = −σ pull_M, and P(T)⁻¹ b = P₀⁻¹ b − σ Z_M C⁻¹ (P₀⁻¹ b)_M; C⁻¹'s bilinear forms
+        # are dot products of forward solutions R⁻ᵀ b (the border's, F, kept with C)
+        q = -sign * pull[active]
         f0 = _forward(r_cap, y_w[active] + _rows_times(comp.z_w, active, q)[active])
         ff, ff0 = _gram(f_cap, f0)
+        ff, ff0 = sign * ff, sign * ff0
         bq = _rows_times(comp.border, active, q)     # Bᵀ q: border 4 is u_S, 5–7 Y
         x_u = y_u + bq[4] - ff0[4]               # u_S · x, x = P(T)⁻¹ r(T)
         au_u = comp.aux_u[0] - ff[4, 0]          # u_S · P(T)⁻¹ u_S
@@ -449,9 +472,11 @@ def panel_step(data: StepData, comp: Compliance, d, v, a, h, load, members, r_ca
                 theta_p, rate_p, h, tau0, t_matrix, inertia[0], inertia[1], inertia[2],
                 orbit_rate, theta_ddot)
             if status == SINGULAR:
-                return d, v, a, members, r_cap, f_cap, size, a_theta, torque, ATTITUDE_SINGULAR
+                return (d, v, a, base, members, r_cap, f_cap, size, a_theta, torque,
+                        ATTITUDE_SINGULAR)
             if status == DIVERGED:
-                return d, v, a, members, r_cap, f_cap, size, a_theta, torque, ATTITUDE_DIVERGED
+                return (d, v, a, base, members, r_cap, f_cap, size, a_theta, torque,
+                        ATTITUDE_DIVERGED)
             torque = tau0 + t_matrix @ a_theta
             # δ̈ = a₀ + Σ_c B_c θ̈_c
             lam[0] = s_x - np.dot(a_theta, s_c)
@@ -460,7 +485,7 @@ def panel_step(data: StepData, comp: Compliance, d, v, a, h, load, members, r_ca
         for i in range(g.size):
             row = f_cap[i]
             g[i] -= lam[0] * row[0] + lam[1] * row[1] + lam[2] * row[2] + lam[3] * row[3]
-        coef = q - _back(r_cap, g)
+        coef = q - sign * _back(r_cap, g)
         # the end-of-step w decides the taut set; the full δ̈ only once it has settled
         acc_w = _minus_rows(y_w, comp.aux_w, lam) + _rows_times(comp.z_w, active, coef)
         new_taut = is_taut(w_p + BETA * h * h * acc_w)
@@ -473,14 +498,14 @@ def panel_step(data: StepData, comp: Compliance, d, v, a, h, load, members, r_ca
         acc[dofs] = acc_w        # the values that decided: w at the end agrees with the set
         d1, v1 = correct(d_p, v_p, acc, h)
         break
-    return (d1, v1, acc, members, r_cap, f_cap, size, a_theta, torque,
+    return (d1, v1, acc, base, members, r_cap, f_cap, size, a_theta, torque,
             SETTLED if settled else UNSETTLED)
 
 
 
 @njit(cache=True)
-def coupled_steps(data: StepData, outputs_data: StepData, comp: Compliance, dt, substeps,
-                  d, v, a, members, r_cap, f_cap, size, theta, inertia, orbit_rate,
+def coupled_steps(data: StepData, outputs_data: StepData, comps, dt, substeps,
+                  d, v, a, base, members, r_cap, f_cap, size, theta, inertia, orbit_rate,
                   load_tidal, load_per_kelvin, delta_T, out_flat, out_theta, out_torque,
                   out_unsettled):
     """The monolithic solve's time loop, compiled: ``delta_T.size − 1`` communication steps
@@ -492,7 +517,7 @@ def coupled_steps(data: StepData, outputs_data: StepData, comp: Compliance, dt, 
     records the Structure's flat outputs (``panel_outputs``) in ``out_flat[j]``, θ in
     ``out_theta[j]``, the coupling torque [N m] in ``out_torque[j]`` and the sub-steps that
     did not settle, counted from the start, in ``out_unsettled[j]``. Returns (d, v, a,
-    members, r_cap, f_cap, size, θ, steps done, status): a status other than SETTLED stops
+    base, members, r_cap, f_cap, size, θ, steps done, status): a status other than SETTLED stops
     the loop at the failing step, with the state at its start."""
     unsettled = 0
     theta = theta.copy()
@@ -503,17 +528,18 @@ def coupled_steps(data: StepData, outputs_data: StepData, comp: Compliance, dt, 
             delta = start + (end - start) * k / substeps
             load = load_tidal + delta * load_per_kelvin
             theta_p, rate_p = predict(theta[0], theta[1], theta[2], dt)
-            (d1, v1, a1, members1, r1, f1, size1, a_theta, torque,
-             status) = panel_step(data, comp, d, v, a, dt, load, members, r_cap, f_cap, size,
-                                  True, theta_p, rate_p, inertia, orbit_rate, theta[2])
+            (d1, v1, a1, base1, members1, r1, f1, size1, a_theta, torque,
+             status) = panel_step(data, comps, d, v, a, dt, load, base, members, r_cap, f_cap,
+                                  size, True, theta_p, rate_p, inertia, orbit_rate, theta[2])
             if status != SETTLED and status != UNSETTLED:
-                return d, v, a, members, r_cap, f_cap, size, theta, j, status
+                return d, v, a, base, members, r_cap, f_cap, size, theta, j, status
             unsettled += status == UNSETTLED
-            d, v, a, members, r_cap, f_cap, size = d1, v1, a1, members1, r1, f1, size1
+            d, v, a, base, members, r_cap, f_cap, size = d1, v1, a1, base1, members1, r1, f1, \
+                size1
             theta[0], theta[1] = correct(theta_p, rate_p, a_theta, dt)
             theta[2] = a_theta
         out_flat[j] = panel_outputs(outputs_data, d, v, a, theta[0], theta[1], load)
         out_theta[j] = theta
         out_torque[j] = torque
         out_unsettled[j] = unsettled
-    return d, v, a, members, r_cap, f_cap, size, theta, delta_T.size - 1, SETTLED
+    return d, v, a, base, members, r_cap, f_cap, size, theta, delta_T.size - 1, SETTLED

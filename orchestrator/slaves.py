@@ -19,7 +19,8 @@ import shutil
 import weakref
 from ctypes import byref
 from pathlib import Path
-from typing import Any, Iterable
+from types import MappingProxyType
+from typing import Any, Iterable, Mapping
 
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException, calloc, free
@@ -50,8 +51,9 @@ class Slave(abc.ABC):
         self.name = name
 
     @abc.abstractmethod
-    def ports(self) -> dict[str, Port]:
-        """{variable name: Port} of every parameter, input and output (causality, unit, type)."""
+    def ports(self) -> Mapping[str, Port]:
+        """{variable name: Port} of every parameter, input and output (causality, unit, type),
+        read-only."""
 
     @abc.abstractmethod
     def set_parameters(self, values: dict[str, Any]) -> None:
@@ -133,8 +135,8 @@ class InProcessSlave(Slave):
         self._states: dict[int, dict] = {}
         self._tokens = itertools.count()
 
-    def ports(self) -> dict[str, Port]:
-        return dict(self._ports)
+    def ports(self) -> Mapping[str, Port]:
+        return MappingProxyType(self._ports)
 
     def set_parameters(self, values: dict[str, Any]) -> None:
         self._unknown(values, "parameter")
@@ -264,8 +266,8 @@ class FMUSlave(Slave):
         lines = [message for _, message in self.log[first:]]
         return "; ".join(lines) if lines else fallback
 
-    def ports(self) -> dict[str, Port]:
-        return dict(self._ports)
+    def ports(self) -> Mapping[str, Port]:
+        return MappingProxyType(self._ports)
 
     def set_parameters(self, values: dict[str, Any]) -> None:
         self._unknown(values, "parameter")

@@ -119,9 +119,8 @@ class Attitude(PortedComponent):
     def outputs_of(self, theta: np.ndarray, names=None) -> dict[str, float]:
         """The outputs of the angles ``theta`` (3, 3): θ [rad], θ̇ [rad/s], θ̈ [rad/s²] at the
         current inputs (a solver that steps the angles itself records them so)."""
-        euler, rates, accelerations = theta
-        values = theta.ravel().tolist()
-        out = dict(zip(_THETA_OUTPUTS, values))
+        euler, rates = theta[0], theta[1]
+        out = dict(zip(_THETA_OUTPUTS, theta.ravel().tolist()))
         n, (jx, jy, jz) = self._orbit_rate(), self.principal_moments.tolist()
         energy, *momentum = attitude_invariants(euler, rates, jx, jy, jz, n).tolist()
         out["energy"] = energy - _rest_energy(n, jx, jy, jz)

@@ -8,9 +8,8 @@ attitude to convergence reproduces the monolithic Newmark solution. The taut set
 inside each step (it must agree with the sign of w at the end of the step); a taut set is
 solved by Woodbury's identity from the all-slack or the all-taut step matrix (the nearer),
 factored once per h, with the Cholesky factor of the capacitance updated per tether that
-changes state
-(``newmark_kernel``); that factor is part of the state, so that a restored state repeats a
-step bit for bit.
+changes state (``newmark_kernel``); that factor is part of the state, so that a restored
+state repeats a step bit for bit.
 """
 from __future__ import annotations
 
@@ -128,23 +127,17 @@ class PanelDynamics:
         Returns the new state and whether the taut set settled (False: it still alternated
         after the iteration cap; the last solution is kept).
         """
-        zero = np.zeros(3)
-        state, status, _, _ = self._step(state, h, load, False, zero, zero, np.ones(3), 0.0,
-                                         zero)
-        return state, status == kernel.SETTLED
-
-    def _step(self, state, h, load, coupled, theta_p, rate_p, inertia, orbit_rate, theta_ddot):
         h = float(h)
         factor = state.factor
         if factor is None or factor[0] != h:
             factor = self._initial_factor(h)
-        d, v, a, base, members, r_cap, f_cap, size, a_theta, torque, status = \
-            kernel.panel_step(self._data(h), self._compliance(h), state.d, state.v, state.a, h,
-                              load, *factor[1:], coupled, theta_p, rate_p, inertia, orbit_rate,
-                              theta_ddot)
+        zero = np.zeros(3)
+        d, v, a, base, members, r_cap, f_cap, size, _, _, status = kernel.panel_step(
+            self._data(h), self._compliance(h), state.d, state.v, state.a, h, load,
+            *factor[1:], False, zero, zero, np.ones(3), 0.0, zero)
         raise_for_status(status, h)
-        return (PanelState(d, v, a, (h, base, members, r_cap, f_cap, size)), status, a_theta,
-                torque)
+        return (PanelState(d, v, a, (h, base, members, r_cap, f_cap, size)),
+                status == kernel.SETTLED)
 
     def run_coupled(self, state: PanelState, h: float, substeps: int, theta, inertia,
                     orbit_rate: float, delta_T: np.ndarray):

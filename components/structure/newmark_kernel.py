@@ -35,7 +35,7 @@ from numba import njit
 from components.attitude.dynamics import DIVERGED, SINGULAR, coupled_attitude_acceleration
 from components.banded import (cho_solve_banded, cholesky_banded, symmetric_band_matvec_pair,
                                symmetric_band_quadratic_pair)
-from components.newmark import BETA, GAMMA, correct, predict
+from components.newmark import BETA, correct, predict
 from components.structure.tethers import is_taut, tether_tension, vertical_force
 
 _MAX_SLACK_ITERATIONS = 30

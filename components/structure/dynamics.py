@@ -139,6 +139,22 @@ class PanelDynamics:
         return (PanelState(d, v, a, (h, base, members, r_cap, f_cap, size)),
                 status == kernel.SETTLED)
 
+    def step_with_outputs(self, state: PanelState, h: float, load: np.ndarray, theta,
+                          theta_dot, delta_T: float) -> tuple[PanelState, bool, np.ndarray]:
+        """``step``, and ``outputs`` of the new state at the inputs θ [rad], θ̇ [rad/s] and
+        δT [K] in the same compiled call: (state, settled, outputs)."""
+        h = float(h)
+        factor = state.factor
+        if factor is None or factor[0] != h:
+            factor = self._initial_factor(h)
+        d, v, a, base, members, r_cap, f_cap, size, status, flat = kernel.panel_step_outputs(
+            self._data(h), self._data(0.0), self._compliance(h), state.d, state.v, state.a, h,
+            load, *factor[1:], np.asarray(theta, float),
+            np.asarray(theta_dot, float), self.load(delta_T))
+        raise_for_status(status, h)
+        return (PanelState(d, v, a, (h, base, members, r_cap, f_cap, size)),
+                status == kernel.SETTLED, flat)
+
     def run_coupled(self, state: PanelState, h: float, substeps: int, theta, inertia,
                     orbit_rate: float, delta_T: np.ndarray):
         """``len(delta_T) − 1`` steps of ``h`` [s] of the panel and attitude rows together,

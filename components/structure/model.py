@@ -163,12 +163,17 @@ class Structure(PortedComponent):
         substeps = max(1, math.ceil(h / self.max_substep - 1e-12))
         dt = h / substeps
         old, new = self.previous_inputs, self.inputs
-        for k in range(1, substeps + 1):
+        for k in range(1, substeps):
             s = k / substeps
-            ramp = new if k == substeps else \
-                {name: (1.0 - s) * old[name] + s * new[name] for name in new}
+            ramp = {name: (1.0 - s) * old[name] + s * new[name] for name in new}
             self.state, settled = self.dynamics.step(self.state, dt, self._load(ramp))
             self.unsettled += not settled
+        # the last sub-step ends at the new inputs: its outputs come with it
+        inputs = tuple(self.inputs[name] for name in _OUTPUT_INPUTS)
+        self.state, settled, flat = self.dynamics.step_with_outputs(
+            self.state, dt, self._load(new), inputs[:3], inputs[3:6], inputs[6])
+        self.unsettled += not settled
+        self._outputs_of = (self.state, inputs, flat.tolist())
         self.previous_inputs = dict(new)
         self.time = float(t) + float(h)
 

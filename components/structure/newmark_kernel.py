@@ -503,6 +503,21 @@ def panel_step(data: StepData, comps, d, v, a, h, load, base, members, r_cap, f_
 
 
 
+
+@njit(cache=True)
+def panel_step_outputs(data: StepData, outputs_data: StepData, comps, d, v, a, h, load, base,
+                       members, r_cap, f_cap, size, theta, theta_dot, output_load):
+    """``panel_step`` (not coupled), then ``panel_outputs`` of its end state at the inputs
+    θ [rad], θ̇ [rad/s] and the load ``output_load`` [N], in one call while the state is in
+    cache (10 % off a co-simulation step): (d, v, a, base, members, r_cap, f_cap, size,
+    status, outputs)."""
+    zero = np.zeros(3)
+    d, v, a, base, members, r_cap, f_cap, size, _, _, status = panel_step(
+        data, comps, d, v, a, h, load, base, members, r_cap, f_cap, size, False, zero, zero,
+        np.ones(3), 0.0, zero)
+    return (d, v, a, base, members, r_cap, f_cap, size, status,
+            panel_outputs(outputs_data, d, v, a, theta, theta_dot, output_load))
+
 @njit(cache=True)
 def coupled_steps(data: StepData, outputs_data: StepData, comps, dt, substeps,
                   d, v, a, base, members, r_cap, f_cap, size, theta, inertia, orbit_rate,

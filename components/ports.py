@@ -12,6 +12,8 @@ import math
 from dataclasses import dataclass
 from typing import Any, ClassVar, Iterable
 
+import numpy as np
+
 CAUSALITIES = ("parameter", "input", "output")
 TYPES = {"Real": float, "Integer": int, "String": str}
 
@@ -63,6 +65,22 @@ class Port:
         if not math.isfinite(value):
             raise ValueError(f"{self.name} = {value!r}: not a finite number [{self.unit}]")
         return value
+
+
+def state_copy(value: Any) -> Any:
+    """A deep copy of a component's state value: numbers, strings, arrays and the dicts,
+    lists and tuples of them directly (a master saves and restores states every pass, and
+    ``copy.deepcopy`` costs ~20 µs on a dict of 13 floats), anything else by
+    ``copy.deepcopy``. References shared between values are not kept shared."""
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    if isinstance(value, np.ndarray):
+        return value.copy()
+    if isinstance(value, dict):
+        return {k: state_copy(v) for k, v in value.items()}
+    if type(value) in (list, tuple):
+        return type(value)(state_copy(v) for v in value)
+    return copy.deepcopy(value)
 
 
 def pick(values: dict[str, Any], names: Iterable[str] | None) -> dict[str, Any]:
@@ -137,10 +155,10 @@ class PortedComponent(abc.ABC):
     def get_state(self) -> dict:
         """A deep copy of everything that evolves (inputs, time and internal arrays)."""
         skip = self._static_attrs() | self._cache_attrs()
-        return copy.deepcopy({k: v for k, v in vars(self).items() if k not in skip})
+        return {k: state_copy(v) for k, v in vars(self).items() if k not in skip}
 
     def set_state(self, state: dict) -> None:
-        vars(self).update(copy.deepcopy(state))
+        vars(self).update({k: state_copy(v) for k, v in state.items()})
 
     def _static_attrs(self) -> set[str]:
         """Attributes that never change after construction (not copied by ``get_state``)."""

@@ -4,7 +4,7 @@ LAPACK through scipy would dominate.
 
 Layout: a symmetric matrix A of half-bandwidth w, and its factor U (A = UᵀU, upper), are kept
 as rows (n, w + 1): rows[i, t] = U(i, i + t), so that every inner loop below runs over
-contiguous memory. Mat-vecs use the transposed, diagonals layout (``band_diagonals``).
+contiguous memory.
 """
 from __future__ import annotations
 
@@ -76,45 +76,45 @@ def cho_solve_banded(u: np.ndarray, b: np.ndarray) -> np.ndarray:
 @njit(cache=True, fastmath=True)
 def symmetric_band_matvec_pair(a: np.ndarray, x: np.ndarray, b: np.ndarray, y: np.ndarray
                                ) -> np.ndarray:
-    """A x + B y for symmetric A, B of one band in the diagonals layout (``band_diagonals``):
-    per diagonal, two unit-stride loops of length n (they vectorise; a row-wise loop of length
-    w pays a reduction per row)."""
-    w, n = a.shape[0] - 1, a.shape[1]
-    out = np.zeros(n)
-    for t in range(w + 1):
-        # slices, so that every index is a plain loop counter (no wraparound test)
-        at, bt, x_t, y_t, out_t = a[t][:n - t], b[t][:n - t], x[t:], y[t:], out[t:]
-        for i in range(n - t):
-            out[i] += at[i] * x_t[i] + bt[i] * y_t[i]
-        if t:
-            for i in range(n - t):
-                out_t[i] += at[i] * x[i] + bt[i] * y[i]
-    return out
+    """A x + B y for symmetric A, B of one band in the rows layout, in one pass."""
+    n, w = a.shape[0], a.shape[1] - 1
+    xp, yp = np.zeros(n + w), np.zeros(n + w)
+    xp[:n], yp[:n] = x, y
+    out = np.zeros(n + w)
+    for i in range(n):
+        row_a, row_b = a[i], b[i]
+        xi, yi = xp[i], yp[i]
+        tail_a, tail_b = row_a[1:], row_b[1:]
+        x_below, y_below = xp[i + 1:i + 1 + w], yp[i + 1:i + 1 + w]
+        acc = row_a[0] * xi + row_b[0] * yi
+        for t in range(w):
+            acc += tail_a[t] * x_below[t] + tail_b[t] * y_below[t]
+        out[i] += acc
+        out_below = out[i + 1:i + 1 + w]
+        for t in range(w):
+            out_below[t] += tail_a[t] * xi + tail_b[t] * yi
+    return out[:n].copy()
 
 
 @njit(cache=True, fastmath=True)
 def symmetric_band_quadratic_pair(a: np.ndarray, x: np.ndarray, b: np.ndarray, y: np.ndarray
                                   ) -> tuple[float, float]:
-    """(xᵀA x, yᵀB y) for symmetric A, B in the diagonals layout, in one pass:
-    Σ_i A_ii x_i² + 2 Σ_{t>0} Σ_i A_i,i+t x_i x_i+t."""
-    w, n = a.shape[0] - 1, a.shape[1]
+    """(xᵀA x, yᵀB y) for symmetric A, B of one band in the rows layout, in one pass:
+    Σ_i x_i (a_ii x_i + 2 Σ_t a_i,i+t x_i+t)."""
+    n, w = a.shape[0], a.shape[1] - 1
+    xp, yp = np.zeros(n + w), np.zeros(n + w)
+    xp[:n], yp[:n] = x, y
     qa = qb = 0.0
-    for t in range(w + 1):
-        at, bt, x_t, y_t = a[t], b[t], x[t:], y[t:]
-        sa = sb = 0.0
-        for i in range(n - t):
-            sa += at[i] * x[i] * x_t[i]
-            sb += bt[i] * y[i] * y_t[i]
-        scale = 1.0 if t == 0 else 2.0
-        qa += scale * sa
-        qb += scale * sb
+    for i in range(n):
+        row_a, row_b = a[i], b[i]
+        x_below, y_below = xp[i + 1:i + 1 + w], yp[i + 1:i + 1 + w]
+        acc_a = acc_b = 0.0
+        for t in range(w):
+            acc_a += row_a[t + 1] * x_below[t]
+            acc_b += row_b[t + 1] * y_below[t]
+        qa += xp[i] * (row_a[0] * xp[i] + 2.0 * acc_a)
+        qb += yp[i] * (row_b[0] * yp[i] + 2.0 * acc_b)
     return qa, qb
-
-
-def band_diagonals(rows: np.ndarray) -> np.ndarray:
-    """The diagonals layout (w + 1, n) of a band in the rows layout: diagonals[t, i] =
-    A(i, i + t), the layout of the mat-vecs (a factor keeps the rows layout)."""
-    return np.ascontiguousarray(rows.T)
 
 
 def band_rows(matrix: sp.spmatrix, order: np.ndarray, width: int) -> np.ndarray:

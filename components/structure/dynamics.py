@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from components.banded import band_diagonals, band_form, band_rows
+from components.banded import band_form, band_rows
 from components.newmark import BETA, GAMMA
 from components.structure import newmark_kernel as kernel
 from components.structure.floating_frame import N_ATTITUDE, FloatingFrameModel
@@ -220,10 +220,9 @@ class PanelDynamics:
                                             orders=self.model.mesh.geometric_orders())
             width = pattern_rows.shape[1] - 1
             self._steps[h] = kernel.StepData(
-                order, band_diagonals(band_rows(self.mass.sparse, order, width)),
-                self.mass.coef,
-                band_diagonals(band_rows(self.rayleigh_beta * self.model.K_p, order, width)),
-                band_diagonals(band_rows(self.stiff_free.sparse, order, width)),
+                order, band_rows(self.mass.sparse, order, width), self.mass.coef,
+                band_rows(self.rayleigh_beta * self.model.K_p, order, width),
+                band_rows(self.stiff_free.sparse, order, width),
                 self.stiff_free.coef, self.stiff_free.u, self.tether_dofs.astype(np.int64),
                 np.argsort(order)[self.tether_dofs].astype(np.int64), k,
                 self.model.tethers.natural_length.ravel(), self.model.tethers.vertical_length,

@@ -55,10 +55,10 @@ class StepData(NamedTuple):
     """The fixed data of the step matrix of one h, in the panel's DOF order unless noted."""
 
     order: np.ndarray            # band order of the DOFs; the band matrices below use it
-    mass_diagonals: np.ndarray   # M̃ (sparse part), band diagonals layout
+    mass_rows: np.ndarray        # M̃ (sparse part), band rows layout
     mass_coef: float             # M̃'s rank-one term c_M u uᵀ (u = step_u)
-    damping_diagonals: np.ndarray    # β_R K_p
-    stiffness_diagonals: np.ndarray  # K_free = K_p − 3n² M̃ without tethers (sparse part)
+    damping_rows: np.ndarray     # β_R K_p
+    stiffness_rows: np.ndarray   # K_free = K_p − 3n² M̃ without tethers (sparse part)
     free_coef: float             # K_free's rank-one term c_K u uᵀ
     free_u: np.ndarray
     tether_dofs: np.ndarray      # (m,)
@@ -108,8 +108,8 @@ def internal_force(data: StepData, taut: np.ndarray, d: np.ndarray, v: np.ndarra
 def _panel_force(data: StepData, d: np.ndarray, v: np.ndarray) -> np.ndarray:
     """β_R K_p v + K_free d: the forces without tethers."""
     force = np.empty(d.size)
-    force[data.order] = symmetric_band_matvec_pair(data.damping_diagonals, v[data.order],
-                                                   data.stiffness_diagonals, d[data.order])
+    force[data.order] = symmetric_band_matvec_pair(data.damping_rows, v[data.order],
+                                                   data.stiffness_rows, d[data.order])
     force += data.free_coef * np.dot(data.free_u, d) * data.free_u
     return force
 
@@ -130,8 +130,8 @@ def panel_energy(data: StepData, d, v, theta, theta_dot, load) -> float:
     """The δ part of ½ ẋᵀMẋ + ½ xᵀKx − fᵀx [J]: ½ δ̇ᵀM̃δ̇ + θ̇ᵀM_θδ δ̇ + ½ δᵀK_δδ δ
     + θᵀK_θδ δ − f_δᵀ δ; slack tethers store nothing (K_δδ of the current taut set)."""
     taut = is_taut(d[data.tether_dofs])
-    mass_vv, stiff_dd = symmetric_band_quadratic_pair(data.mass_diagonals, v[data.order],
-                                                      data.stiffness_diagonals, d[data.order])
+    mass_vv, stiff_dd = symmetric_band_quadratic_pair(data.mass_rows, v[data.order],
+                                                      data.stiffness_rows, d[data.order])
     mass_vv += data.mass_coef * np.dot(data.step_u, v) ** 2
     stiff_dd += data.free_coef * np.dot(data.free_u, d) ** 2
     for t in range(data.tether_dofs.size):

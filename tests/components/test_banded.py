@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from components.banded import (band_diagonals, band_form, band_rows, banded_solver,
-                               cho_solve_banded,
+from components.banded import (band_form, band_rows, banded_solver, cho_solve_banded,
                                cholesky_banded, symmetric_band_matvec_pair,
                                symmetric_band_quadratic_pair)
 
@@ -53,8 +52,7 @@ def test_symmetric_band_matvec_pair_matches_dense():
     rng = np.random.default_rng(8)
     a, b = random_band(rng), random_band(rng)
     x, y = rng.standard_normal(N), rng.standard_normal(N)
-    product = symmetric_band_matvec_pair(band_diagonals(rows_of(a)), x,
-                                         band_diagonals(rows_of(b)), y)
+    product = symmetric_band_matvec_pair(rows_of(a), x, rows_of(b), y)
     assert relative(product, a @ x + b @ y) < TOLERANCE
 
 
@@ -62,8 +60,7 @@ def test_symmetric_band_quadratic_pair_matches_dense():
     rng = np.random.default_rng(9)
     a, b = random_band(rng), random_band(rng)
     x, y = rng.standard_normal(N), rng.standard_normal(N)
-    qa, qb = symmetric_band_quadratic_pair(band_diagonals(rows_of(a)), x,
-                                           band_diagonals(rows_of(b)), y)
+    qa, qb = symmetric_band_quadratic_pair(rows_of(a), x, rows_of(b), y)
     assert qa == pytest.approx(x @ a @ x, rel=TOLERANCE)
     assert qb == pytest.approx(y @ b @ y, rel=TOLERANCE)
 
@@ -78,8 +75,7 @@ def test_band_form_finds_the_band_of_a_shuffled_matrix():
     assert band_form(shuffled, limit=0.01) is None, "too wide a band for the limit"
     x = rng.standard_normal(N)
     back = np.empty(N)
-    back[order] = symmetric_band_matvec_pair(band_diagonals(rows), x[order],
-                                              band_diagonals(rows), np.zeros(N))
+    back[order] = symmetric_band_matvec_pair(rows, x[order], rows, np.zeros(N))
     assert relative(back, shuffled @ x) < TOLERANCE
 
 

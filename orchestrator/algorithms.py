@@ -235,8 +235,9 @@ class IterativeGaussSeidel(GaussSeidel):
     inputs), and restores and repeats while the residual exceeds ``tolerance``, at most
     ``max_iterations`` passes; the last pass is kept and its residual reported. Every slave
     must be able to roll back. A slave whose inputs cannot change between passes (no inputs,
-    or only from such slaves before it: the Environment) steps once and is not rolled back. The inputs a pass must guess g (those fed by slaves later in
-    the order) are updated from the residual r = (pass output − g) by
+    or only from such slaves before it: the Environment) steps once and is not rolled back.
+    The inputs a pass must guess g (those fed by slaves later in the order) are updated from
+    the residual r = (pass output − g) by
 
     - "quasi-newton" (default): g ← g − J⁻¹ r with a Broyden estimate J of ∂r/∂g, started at
       −I (the plain Gauss-Seidel update) and carried over from step to step, so that once the

@@ -238,6 +238,7 @@ class FMUSlave(Slave):
         self._parameters: dict[str, Any] = {}
         self._pending_inputs: dict[str, Any] = {}
         self._plans: dict[tuple[str, ...], list] = {}
+        self._write_plans: dict[tuple[str, ...], list] = {}
         self._initialized = False
         self._time: float | None = None
         _INSTANCES[name] = self
@@ -280,7 +281,7 @@ class FMUSlave(Slave):
             write([port.coerce(values[name]) for name, port in zip(chosen, ports)])
 
     def _write_plan(self, names: tuple[str, ...]) -> list:
-        plan = self._plans.get(("set",) + names)
+        plan = self._write_plans.get(names)
         if plan is None:
             plan = []
             for kind, c_type, name in (("Real", fmi2Real, "fmi2SetReal"),
@@ -291,7 +292,7 @@ class FMUSlave(Slave):
                     refs = [self._variables[n].valueReference for n in chosen]
                     plan.append((chosen, [self._ports[n] for n in chosen],
                                  self._writer(refs, c_type, name)))
-            self._plans[("set",) + names] = plan
+            self._write_plans[names] = plan
         return plan
 
     def _writer(self, refs: list[int], c_type, name: str | None):
@@ -303,7 +304,8 @@ class FMUSlave(Slave):
 
         def write(values: list) -> None:
             value[:] = values
-            self._status(function(self.fmu.component, vr, len(refs), value), name)
+            first = len(self.log)
+            self._status(function(self.fmu.component, vr, len(refs), value), name, first)
         return write
 
     def _raw(self, name: str):
@@ -311,9 +313,9 @@ class FMUSlave(Slave):
         per-call wrapper: the hot paths (get, set, doStep) check the status in ``_status``."""
         return getattr(self.fmu.dll, name)
 
-    def _status(self, status: int, function: str, first: int | None = None) -> None:
-        """SlaveError for a status above warning, or an error logged since ``first``."""
-        first = len(self.log) if first is None else first
+    def _status(self, status: int, function: str, first: int) -> None:
+        """SlaveError for a status above warning, or an error logged since ``first`` (the
+        log's length before the call), with the messages logged since."""
         if status > fmi2Warning or any(s >= fmi2Error for s, _ in self.log[first:]):
             raise SlaveError(self.name, self._time,
                              self._messages(first, f"{function} returned status {status}"))
@@ -376,7 +378,8 @@ class FMUSlave(Slave):
         function = self._raw(get)
 
         def read() -> list:
-            self._status(function(self.fmu.component, vr, len(refs), value), get)
+            first = len(self.log)
+            self._status(function(self.fmu.component, vr, len(refs), value), get, first)
             return value[:]
         read.__name__ = get
         return read

@@ -132,13 +132,18 @@ class ComponentSlave(Fmi2Slave):
 
     def _refresh(self, names) -> None:
         """Compute the outputs among ``names`` that the model has not given since its last
-        step."""
+        step. A failure is logged as an error (the importer sees it with the get's status
+        messages) and leaves the values as they were: no exception leaves a callback."""
         fresh = self._fresh
         if fresh is None:
             return
         missing = [n for n in names if n not in fresh and n in self._output_names]
         if missing:
-            self.values.update(self.model.outputs(missing))
+            try:
+                self.values.update(self.model.outputs(missing))
+            except (ValueError, RuntimeError) as error:
+                self._fail("outputs after doStep", error)
+                return
             fresh.update(missing)
 
     def setup_experiment(self, start_time: float, stop_time, tolerance) -> None:

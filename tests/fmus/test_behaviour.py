@@ -100,3 +100,20 @@ def test_negative_tether_diameter_is_reported_at_initialisation(driver):
                for line in d.log), d.log
     with pytest.raises(FMICallException):
         d.step(5.0)
+
+
+def test_outputs_failing_after_a_step_are_logged_not_raised(driver, monkeypatch):
+    """The facade computes outputs on demand after doStep; a component whose outputs fail
+    then must log an error (the importer's status check sees it) and keep the instance: no
+    Python exception may leave a pythonfmu callback."""
+    d = driver("Environment")
+    d.step(50.0)
+
+    def failing(self, names=None):
+        raise RuntimeError("outputs broke")
+    monkeypatch.setattr(Environment, "outputs", failing)
+    d.get("true_anomaly")
+    assert any("outputs after doStep failed: outputs broke" in line for line in d.log), d.log
+    monkeypatch.undo()
+    d.step(50.0)
+    assert d.get("true_anomaly")[0] > 0.0

@@ -33,6 +33,11 @@ from components.ports import Port, PortedComponent
 
 _CAUSALITIES = ("parameter", "input", "output")
 _TYPES = ("Real", "Integer", "String")
+# (type, ctypes type, FMI function) of a get or set, by type; strings go through fmpy
+_GETTERS = (("Real", fmi2Real, "fmi2GetReal"), ("Integer", fmi2Integer, "fmi2GetInteger"),
+            ("String", None, None))
+_SETTERS = (("Real", fmi2Real, "fmi2SetReal"), ("Integer", fmi2Integer, "fmi2SetInteger"),
+            ("String", None, None))
 
 
 class SlaveError(RuntimeError):
@@ -275,25 +280,11 @@ class FMUSlave(Slave):
         self._parameters.update(values)
 
     def _set(self, values: dict[str, Any]) -> None:
-        """Set variables by value reference, one fmi2Set call per type (a write plan per
-        tuple of names, as ``_read_plan``); a value the port rejects raises ValueError."""
-        for chosen, ports, write in self._write_plan(tuple(values)):
-            write([port.coerce(values[name]) for name, port in zip(chosen, ports)])
-
-    def _write_plan(self, names: tuple[str, ...]) -> list:
-        plan = self._write_plans.get(names)
-        if plan is None:
-            plan = []
-            for kind, c_type, name in (("Real", fmi2Real, "fmi2SetReal"),
-                                       ("Integer", fmi2Integer, "fmi2SetInteger"),
-                                       ("String", None, None)):
-                chosen = [n for n in names if self._variables[n].type == kind]
-                if chosen:
-                    refs = [self._variables[n].valueReference for n in chosen]
-                    plan.append((chosen, [self._ports[n] for n in chosen],
-                                 self._writer(refs, c_type, name)))
-            self._write_plans[names] = plan
-        return plan
+        """Set variables by value reference, one fmi2Set call per type (``_plan``); a value
+        the port rejects raises ValueError."""
+        for chosen, write in self._plan(self._write_plans, tuple(values), _SETTERS,
+                                        self._writer):
+            write([self._ports[name].coerce(values[name]) for name in chosen])
 
     def _writer(self, refs: list[int], c_type, name: str | None):
         if name is None:
@@ -348,26 +339,24 @@ class FMUSlave(Slave):
         names = tuple(n for n, p in self._ports.items() if p.causality == "output") \
             if names is None else tuple(names)
         out: dict[str, Any] = {}
-        for chosen, read in self._read_plan(names):
+        for chosen, read in self._plan(self._plans, names, _GETTERS, self._reader):
             out.update(zip(chosen, self._call(read)))
         return out
 
-    def _read_plan(self, names: tuple[str, ...]) -> list[tuple[list[str], Any]]:
-        """(names, read) per variable type of ``names``, made once per tuple of names (the
-        master reads the same ones at every communication point): ``read()`` fills arrays of
-        value references and values allocated here, in one fmi2Get call."""
-        plan = self._plans.get(names)
+    def _plan(self, cache: dict, names: tuple[str, ...], calls, make) -> list:
+        """(names, call) per variable type of ``names``, made once per tuple of names (the
+        master reads and writes the same ones at every communication point): ``make(refs,
+        c_type, function)`` returns a call that moves all of one type in one fmi2Get/Set
+        through arrays allocated here."""
+        plan = cache.get(names)
         if plan is None:
             plan = []
-            for kind, c_type, get in (("Real", fmi2Real, "fmi2GetReal"),
-                                      ("Integer", fmi2Integer, "fmi2GetInteger"),
-                                      ("String", None, None)):
+            for kind, c_type, function in calls:
                 chosen = [n for n in names if self._variables[n].type == kind]
-                if not chosen:
-                    continue
-                refs = [self._variables[n].valueReference for n in chosen]
-                plan.append((chosen, self._reader(refs, c_type, get)))
-            self._plans[names] = plan
+                if chosen:
+                    refs = [self._variables[n].valueReference for n in chosen]
+                    plan.append((chosen, make(refs, c_type, function)))
+            cache[names] = plan
         return plan
 
     def _reader(self, refs: list[int], c_type, get: str | None):

@@ -128,13 +128,10 @@ class PanelDynamics:
         after the iteration cap; the last solution is kept).
         """
         h = float(h)
-        factor = state.factor
-        if factor is None or factor[0] != h:
-            factor = self._initial_factor(h)
         zero = np.zeros(3)
         d, v, a, base, members, r_cap, f_cap, size, _, _, status = kernel.panel_step(
             self._data(h), self._compliance(h), state.d, state.v, state.a, h, load,
-            *factor[1:], False, zero, zero, np.ones(3), 0.0, zero)
+            *self._factor(state, h), False, zero, zero, np.ones(3), 0.0, zero)
         raise_for_status(status, h)
         return (PanelState(d, v, a, (h, base, members, r_cap, f_cap, size)),
                 status == kernel.SETTLED)
@@ -144,12 +141,9 @@ class PanelDynamics:
         """``step``, and ``outputs`` of the new state at the inputs θ [rad], θ̇ [rad/s] and
         δT [K] in the same compiled call: (state, settled, outputs)."""
         h = float(h)
-        factor = state.factor
-        if factor is None or factor[0] != h:
-            factor = self._initial_factor(h)
         d, v, a, base, members, r_cap, f_cap, size, status, flat = kernel.panel_step_outputs(
             self._data(h), self._data(0.0), self._compliance(h), state.d, state.v, state.a, h,
-            load, *factor[1:], np.asarray(theta, float),
+            load, *self._factor(state, h), np.asarray(theta, float),
             np.asarray(theta_dot, float), self.load(delta_T))
         raise_for_status(status, h)
         return (PanelState(d, v, a, (h, base, members, r_cap, f_cap, size)),
@@ -164,16 +158,14 @@ class PanelDynamics:
         error): records (flat outputs, θ, torque [N m], unsettled sub-steps) per step done;
         error the ValueError of a failed step (the state is then at its start), or None."""
         dt = float(h) / substeps
-        factor = state.factor
-        if factor is None or factor[0] != dt:
-            factor = self._initial_factor(dt)
         n = len(delta_T) - 1
         data0 = self._data(0.0)
         flat = np.empty((n, len(kernel.OUTPUT_SCALARS) + 2 * data0.tether_dofs.size))
         thetas, torques, unsettled = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty(n, int)
         d, v, a, base, members, r_cap, f_cap, size, theta, done, status = kernel.coupled_steps(
             self._data(dt), data0, self._compliance(dt), dt, substeps, state.d, state.v,
-            state.a, *factor[1:], np.asarray(theta, float), np.asarray(inertia, float),
+            state.a, *self._factor(state, dt), np.asarray(theta, float),
+            np.asarray(inertia, float),
             float(orbit_rate), self.load_tidal, self.load_per_kelvin,
             np.asarray(delta_T, float), flat, thetas, torques, unsettled)
         error = None
@@ -184,6 +176,13 @@ class PanelDynamics:
         state = PanelState(d, v, a, (dt, base, members, r_cap, f_cap, size))
         return state, theta, (flat[:done], thetas[:done], torques[:done], unsettled[:done]), \
             done, error
+
+    def _factor(self, state: PanelState, h: float) -> tuple:
+        """(base, members, R, F, size) a step of ``h`` [s] from ``state`` starts from."""
+        factor = state.factor
+        if factor is None or factor[0] != h:
+            factor = self._initial_factor(h)
+        return factor[1:]
 
     def _initial_factor(self, h: float) -> tuple:
         """The factor state before a first step of ``h`` [s]: the all-taut base (index 1), no

@@ -77,6 +77,7 @@ class PanelDynamics:
         self._steps: dict[float, kernel.StepData] = {}
         self._compliances: dict[float, tuple[kernel.Compliance, kernel.Compliance]] = {}
         self._mass_solve = None
+        self._band_data: tuple | None = None      # see _band
 
     def internal_force(self, taut: np.ndarray, d: np.ndarray, v: np.ndarray) -> np.ndarray:
         """C(taut) v + K_δδ(taut) d [N, N m]."""
@@ -204,33 +205,44 @@ class PanelDynamics:
         return self._compliances[h]
 
     def _data(self, h: float) -> kernel.StepData:
-        """The compiled step's data for a step of ``h`` [s] (h = 0: the forces only)."""
+        """The compiled step's data for a step of ``h`` [s] (h = 0: the forces only); the
+        parts that do not depend on h are the same arrays for every h."""
         if h not in self._steps:
             c_h, k_h = GAMMA * h * self.rayleigh_beta, BETA * h * h
+            order, width, mass_rows, damping_rows, stiffness_rows, coupling = self._band()
             k = self.model.tethers.stiffness.ravel()
             n = self.mass.shape[0]
             tethers = sp.csr_matrix(((c_h + k_h) * k, (self.tether_dofs, self.tether_dofs)),
                                     shape=(n, n))
             step = (self.mass.sparse + c_h * self.model.K_p + k_h * self.stiff_free.sparse
                     + tethers)
-            # the union of the patterns of M̃, K_p and K_free: one band holds them all
-            pattern = abs(self.mass.sparse) + abs(self.model.K_p) + abs(self.stiff_free.sparse)
-            pattern_rows, order = band_form(pattern, limit=1.0,
-                                            orders=self.model.mesh.geometric_orders())
-            width = pattern_rows.shape[1] - 1
             self._steps[h] = kernel.StepData(
-                order, band_rows(self.mass.sparse, order, width), self.mass.coef,
-                band_rows(self.rayleigh_beta * self.model.K_p, order, width),
-                band_rows(self.stiff_free.sparse, order, width),
+                order, mass_rows, self.mass.coef, damping_rows, stiffness_rows,
                 self.stiff_free.coef, self.stiff_free.u, self.tether_dofs.astype(np.int64),
                 np.argsort(order)[self.tether_dofs].astype(np.int64), k,
                 self.model.tethers.natural_length.ravel(), self.model.tethers.vertical_length,
                 self.rayleigh_beta, band_rows(step, order, width), (c_h + k_h) * k,
                 self.mass.coef + k_h * self.stiff_free.coef, self.mass.u,
-                np.ascontiguousarray(self.coupling_columns(h).T),
-                np.ascontiguousarray(self.mass_coupling.T),
-                np.ascontiguousarray(-self.gyro_coupling.T),
-                np.ascontiguousarray(self.stiff_coupling.T),
+                np.ascontiguousarray(self.coupling_columns(h).T), *coupling,
                 np.ascontiguousarray((self.mass_coupling - GAMMA * h * self.gyro_coupling
                                       + BETA * h * h * self.stiff_coupling).T))
         return self._steps[h]
+
+    def _band(self) -> tuple:
+        """(order, half-bandwidth, M̃, β_R K_p and K_free in band rows, the attitude rows'
+        coupling blocks (M_θδ, G_θδ, K_θδ)): the step data that no h changes, built once."""
+        if self._band_data is None:
+            self._band_data = self._band_parts()
+        return self._band_data
+
+    def _band_parts(self) -> tuple:
+        # the union of the patterns of M̃, K_p and K_free: one band holds them all
+        pattern = abs(self.mass.sparse) + abs(self.model.K_p) + abs(self.stiff_free.sparse)
+        pattern_rows, order = band_form(pattern, limit=1.0,
+                                        orders=self.model.mesh.geometric_orders())
+        width = pattern_rows.shape[1] - 1
+        coupling = tuple(np.ascontiguousarray(block.T) for block in
+                         (self.mass_coupling, -self.gyro_coupling, self.stiff_coupling))
+        return (order, width, band_rows(self.mass.sparse, order, width),
+                band_rows(self.rayleigh_beta * self.model.K_p, order, width),
+                band_rows(self.stiff_free.sparse, order, width), coupling)

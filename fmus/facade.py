@@ -13,9 +13,9 @@ physics and no variable list of its own. Lifecycle, as FMI 2 co-simulation sees 
 - ``exitInitializationMode`` keeps the component built from the current values, or constructs
   it (as above) if none was or something changed since, so every output is valid at ``t0``
   [s], and logs the error of a failed construction;
-- ``doStep`` sets the inputs and calls ``step(t, h)``; a get after it computes the outputs it
-  asks for (``outputs(names)``), once per step: a master reading 5 of the Structure's 486
-  outputs pays for those 5.
+- ``doStep`` hands the model the inputs set since the last step and calls ``step(t, h)``; a
+  get after it computes the outputs it asks for (``outputs(names)``), once per step: a
+  master reading 5 of the Structure's 486 outputs pays for those 5.
 
 A ``ValueError`` or ``RuntimeError`` of the component (non-finite input, non-physical
 parameter, …) is logged with status ``fmi2Error`` and its message, and no Python exception
@@ -88,16 +88,24 @@ class ComponentSlave(Fmi2Slave):
         self.initializing = False                  # between enter/exitInitializationMode
         self._built_from: tuple | None = None      # what the last construction was built from
         self._output_names = frozenset(p.name for p in self.component.ports("output"))
+        self._string_outputs = [p.name for p in self.component.ports("output")
+                                if p.type == "String"]
         self._settable = tuple(p.name for p in self.component.PORTS if p.causality != "output")
         self._checked_model = None                 # the model whose output names were checked
         self._fresh: set[str] | None = None        # outputs current since the last step
         #                                            (None: all of them)
         for port in self.component.PORTS:
             self.register_variable(self._variable(port))
-        # value reference -> name, per type: the fast path of get_real / get_integer
+        # value reference -> name, per type: the fast paths of the gets and sets
         self._names_of = {kind: {vr: v.name for vr, v in self.vars.items()
                                  if isinstance(v, _VARIABLE_TYPES[kind])}
                           for kind in ("Real", "Integer")}
+        inputs = frozenset(p.name for p in self.component.ports("input"))
+        self._settable_of = {kind: {vr: (name, name in inputs) for vr, name in names.items()
+                                    if name not in self._output_names}
+                             for kind, names in self._names_of.items()}
+        self._pending: dict[str, Any] = {}         # inputs set since the model last took them
+        self._reads: dict[tuple, tuple] = {}       # (kind, vrs) -> (names, output names)
 
     def _variable(self, port: Port):
         """The pythonfmu variable of one port, reading and writing ``self.values``."""
@@ -137,7 +145,7 @@ class ComponentSlave(Fmi2Slave):
         fresh = self._fresh
         if fresh is None:
             return
-        missing = [n for n in names if n not in fresh and n in self._output_names]
+        missing = [n for n in names if n not in fresh]
         if missing:
             try:
                 self.values.update(self.model.outputs(missing))
@@ -172,6 +180,7 @@ class ComponentSlave(Fmi2Slave):
             # only the inputs changed: initialise the same component again (it keeps what
             # does not depend on them, e.g. the Structure's equilibrium when only θ̈ changed)
             model = self.model if same_setup else self.component(**self._values_of("parameter"))
+            self._pending.clear()
             model.set_inputs(**self._values_of("input"))
             model.initialize(self.start_time)
             self.model = model
@@ -194,28 +203,59 @@ class ComponentSlave(Fmi2Slave):
 
     def get_real(self, vrs):
         self._outputs_current()
-        return self._get("Real", float, vrs)
+        return self._get("Real", vrs)
 
     def get_integer(self, vrs):
         self._outputs_current()
-        return self._get("Integer", int, vrs)
+        return [int(value) for value in self._get("Integer", vrs)]
 
-    def _get(self, kind: str, cast, vrs) -> list:
-        """The values of ``vrs`` from ``self.values`` (a TypeError for a reference of another
-        type, as pythonfmu's own getters raise)."""
-        names, values = self._names_of[kind], self.values
-        try:
-            wanted = [names[vr] for vr in vrs]
-            self._refresh(wanted)
-            return [cast(values[name]) for name in wanted]
-        except KeyError:
-            bad = next(vr for vr in vrs if vr not in names)
-            raise TypeError(f"Variable with valueReference={bad} is not of type {kind}!") \
-                from None
+    def _get(self, kind: str, vrs) -> list:
+        """The values of ``vrs`` from ``self.values``, the outputs among them computed if
+        not yet since the last step. A reference that is not a variable of this type is an
+        error (logged; the call answers zeros)."""
+        key = (kind, tuple(vrs))
+        plan = self._reads.get(key)
+        if plan is None:
+            names = self._names_of[kind]
+            bad = [vr for vr in vrs if vr not in names]
+            if bad:
+                self._fail(f"get{kind}", ValueError(f"valueReference {bad[0]} is not a "
+                                                    f"{kind} variable"))
+                return [0] * len(key[1])
+            wanted = tuple(names[vr] for vr in vrs)
+            plan = self._reads[key] = (wanted, tuple(n for n in wanted
+                                                     if n in self._output_names))
+        wanted, outputs = plan
+        if outputs:
+            self._refresh(outputs)
+        values = self.values
+        return [values[name] for name in wanted]
+
+    def set_real(self, vrs, values):
+        self._set("Real", vrs, values)
+
+    def set_integer(self, vrs, values):
+        self._set("Integer", vrs, values)
+
+    def _set(self, kind: str, vrs, values) -> None:
+        """Store parameters and inputs; the model takes the inputs at the next ``doStep`` (or
+        construction). A reference that is not a settable variable of this type is an error
+        (logged; the value is ignored)."""
+        settable, store, pending = self._settable_of[kind], self.values, self._pending
+        for vr, value in zip(vrs, values):
+            target = settable.get(vr)
+            if target is None:
+                self._fail(f"set{kind}", ValueError(f"valueReference {vr} is not a settable "
+                                                    f"{kind} variable"))
+                continue
+            name, is_input = target
+            store[name] = value
+            if is_input:
+                pending[name] = value
 
     def get_string(self, vrs):
         self._outputs_current()
-        self._refresh(self._output_names)
+        self._refresh(self._string_outputs)
         return super().get_string(vrs)
 
     def exit_initialization_mode(self) -> None:
@@ -231,7 +271,9 @@ class ComponentSlave(Fmi2Slave):
         try:
             if self.model is None:
                 raise RuntimeError(f"the component was not initialised ({self.init_error})")
-            self.model.set_inputs(**self._values_of("input"))
+            if self._pending:
+                self.model.set_inputs(**self._pending)
+                self._pending.clear()
             self.model.step(current_time, step_size)
             self._fresh = set()
         except (ValueError, RuntimeError) as error:
@@ -250,6 +292,7 @@ class ComponentSlave(Fmi2Slave):
         if state["model"] is not None:
             self.model.set_state(state["model"])
         self.values.update(state["values"])
+        self._pending.clear()           # the model's state holds the inputs it was saved with
         self._fresh = None if self.model is None else set()   # outputs of the restored state
 
     @staticmethod

@@ -244,6 +244,7 @@ class FMUSlave(Slave):
         self._pending_inputs: dict[str, Any] = {}
         self._plans: dict[tuple[str, ...], list] = {}
         self._write_plans: dict[tuple[str, ...], list] = {}
+        self._checked_inputs: set[tuple[str, ...]] = set()
         self._initialized = False
         self._time: float | None = None
         _INSTANCES[name] = self
@@ -307,7 +308,8 @@ class FMUSlave(Slave):
     def _status(self, status: int, function: str, first: int) -> None:
         """SlaveError for a status above warning, or an error logged since ``first`` (the
         log's length before the call), with the messages logged since."""
-        if status > fmi2Warning or any(s >= fmi2Error for s, _ in self.log[first:]):
+        if status > fmi2Warning or (len(self.log) > first
+                                    and any(s >= fmi2Error for s, _ in self.log[first:])):
             raise SlaveError(self.name, self._time,
                              self._messages(first, f"{function} returned status {status}"))
 
@@ -329,7 +331,10 @@ class FMUSlave(Slave):
             raise SlaveError(self.name, self._time, str(error)) from error
 
     def set_inputs(self, values: dict[str, Any]) -> None:
-        self._unknown(values, "input")
+        names = tuple(values)
+        if names not in self._checked_inputs:     # a master sets the same names every step
+            self._unknown(values, "input")
+            self._checked_inputs.add(names)
         if self._initialized:
             self._guard_values(lambda: self._set(values))
         else:

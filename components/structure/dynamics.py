@@ -71,9 +71,6 @@ class PanelDynamics:
         self.tether_dofs = model.tether_dofs - N_ATTITUDE
         self.load_tidal = model.load(0.0)[p]
         self.load_per_kelvin = model.load(1.0)[p] - self.load_tidal
-        self._load_columns = np.column_stack((self.load_tidal, self.load_per_kelvin,
-                                              self.mass_coupling, self.gyro_coupling,
-                                              self.stiff_coupling))
         self._steps: dict[float, kernel.StepData] = {}
         self._compliances: dict[float, tuple[kernel.Compliance, kernel.Compliance]] = {}
         self._mass_solve = None
@@ -88,13 +85,10 @@ class PanelDynamics:
         return self.internal_force(taut, d, np.zeros_like(d))
 
     def external_load(self, delta_T: float, theta, theta_dot, theta_ddot) -> np.ndarray:
-        """f_δ(δT) − M_δθ θ̈ − G_δθ θ̇ − K_δθ θ [N, N m], as one product with the columns
-        [f(0), ∂f/∂δT, M_δθ, G_δθ, K_δθ]."""
-        weights = np.empty(11)
-        weights[0], weights[1] = 1.0, delta_T
-        weights[2:5], weights[5:8], weights[8:] = theta_ddot, theta_dot, theta
-        weights[2:] *= -1.0
-        return self._load_columns @ weights
+        """f_δ(δT) − M_δθ θ̈ − G_δθ θ̇ − K_δθ θ [N, N m] at δT [K], θ [rad], θ̇ [rad/s] and
+        θ̈ [rad/s²]."""
+        return kernel.external_load(self._data(0.0), kernel.load_weights(
+            delta_T, theta, theta_dot, theta_ddot))
 
     def outputs(self, state: PanelState, theta, theta_dot, delta_T: float) -> np.ndarray:
         """The Structure's outputs of ``state``, flat (``newmark_kernel.panel_outputs``)."""
@@ -104,7 +98,7 @@ class PanelDynamics:
 
     def load(self, delta_T: float) -> np.ndarray:
         """f_δ(δT) [N, N m]: the tidal and thermal load at the temperature difference δT [K]."""
-        return self.load_tidal + delta_T * self.load_per_kelvin
+        return kernel.external_load(self._data(0.0), np.array((1.0, delta_T)))
 
     def taut(self, d: np.ndarray) -> np.ndarray:
         """Taut set (nx + 1, ny + 1) of the panel displacement ``d``."""
@@ -137,15 +131,16 @@ class PanelDynamics:
         return (PanelState(d, v, a, (h, base, members, r_cap, f_cap, size)),
                 status == kernel.SETTLED)
 
-    def step_with_outputs(self, state: PanelState, h: float, load: np.ndarray, theta,
-                          theta_dot, delta_T: float) -> tuple[PanelState, bool, np.ndarray]:
-        """``step``, and ``outputs`` of the new state at the inputs θ [rad], θ̇ [rad/s] and
-        δT [K] in the same compiled call: (state, settled, outputs)."""
+    def step_with_outputs(self, state: PanelState, h: float, delta_T: float, theta,
+                          theta_dot, theta_ddot) -> tuple[PanelState, bool, np.ndarray]:
+        """``step`` under the ``external_load`` of the end-of-step inputs δT [K], θ [rad],
+        θ̇ [rad/s] and θ̈ [rad/s²], and ``outputs`` of the new state at them, in one
+        compiled call: (state, settled, outputs)."""
         h = float(h)
         d, v, a, base, members, r_cap, f_cap, size, status, flat = kernel.panel_step_outputs(
-            self._data(h), self._data(0.0), self._compliance(h), state.d, state.v, state.a, h,
-            load, *self._factor(state, h), np.asarray(theta, float),
-            np.asarray(theta_dot, float), self.load(delta_T))
+            self._data(h), self._compliance(h), state.d, state.v, state.a, h,
+            kernel.load_weights(delta_T, theta, theta_dot, theta_ddot),
+            *self._factor(state, h))
         raise_for_status(status, h)
         return (PanelState(d, v, a, (h, base, members, r_cap, f_cap, size)),
                 status == kernel.SETTLED, flat)
@@ -167,8 +162,7 @@ class PanelDynamics:
             self._data(dt), data0, self._compliance(dt), dt, substeps, state.d, state.v,
             state.a, *self._factor(state, dt), np.asarray(theta, float),
             np.asarray(inertia, float),
-            float(orbit_rate), self.load_tidal, self.load_per_kelvin,
-            np.asarray(delta_T, float), flat, thetas, torques, unsettled)
+            float(orbit_rate), np.asarray(delta_T, float), flat, thetas, torques, unsettled)
         error = None
         try:
             raise_for_status(status, dt)
@@ -209,7 +203,8 @@ class PanelDynamics:
         parts that do not depend on h are the same arrays for every h."""
         if h not in self._steps:
             c_h, k_h = GAMMA * h * self.rayleigh_beta, BETA * h * h
-            order, width, mass_rows, damping_rows, stiffness_rows, coupling = self._band()
+            order, width, mass_rows, damping_rows, stiffness_rows, coupling, load_rows = \
+                self._band()
             k = self.model.tethers.stiffness.ravel()
             n = self.mass.shape[0]
             tethers = sp.csr_matrix(((c_h + k_h) * k, (self.tether_dofs, self.tether_dofs)),
@@ -225,12 +220,13 @@ class PanelDynamics:
                 self.mass.coef + k_h * self.stiff_free.coef, self.mass.u,
                 np.ascontiguousarray(self.coupling_columns(h).T), *coupling,
                 np.ascontiguousarray((self.mass_coupling - GAMMA * h * self.gyro_coupling
-                                      + BETA * h * h * self.stiff_coupling).T))
+                                      + BETA * h * h * self.stiff_coupling).T), load_rows)
         return self._steps[h]
 
     def _band(self) -> tuple:
         """(order, half-bandwidth, M̃, β_R K_p and K_free in band rows, the attitude rows'
-        coupling blocks (M_θδ, G_θδ, K_θδ)): the step data that no h changes, built once."""
+        coupling blocks (M_θδ, G_θδ, K_θδ), the load rows): the step data that no h
+        changes, built once."""
         if self._band_data is None:
             self._band_data = self._band_parts()
         return self._band_data
@@ -243,6 +239,9 @@ class PanelDynamics:
         width = pattern_rows.shape[1] - 1
         coupling = tuple(np.ascontiguousarray(block.T) for block in
                          (self.mass_coupling, -self.gyro_coupling, self.stiff_coupling))
+        mass_c, gyro_c, stiff_c = coupling
+        load_rows = np.vstack((self.load_tidal, self.load_per_kelvin, -mass_c, gyro_c,
+                               -stiff_c))
         return (order, width, band_rows(self.mass.sparse, order, width),
                 band_rows(self.rayleigh_beta * self.model.K_p, order, width),
-                band_rows(self.stiff_free.sparse, order, width), coupling)
+                band_rows(self.stiff_free.sparse, order, width), coupling, load_rows)

@@ -169,9 +169,10 @@ class Structure(PortedComponent):
             self.state, settled = self.dynamics.step(self.state, dt, self._load(ramp))
             self.unsettled += not settled
         # the last sub-step ends at the new inputs: its outputs come with it
-        inputs = tuple(self.inputs[name] for name in _OUTPUT_INPUTS)
+        inputs = tuple(new[name] for name in _OUTPUT_INPUTS)
         self.state, settled, flat = self.dynamics.step_with_outputs(
-            self.state, dt, self._load(new), inputs[:3], inputs[3:6], inputs[6])
+            self.state, dt, inputs[6], inputs[:3], inputs[3:6],
+            tuple(new[name] for name in _ANGLE_INPUTS[2]))
         self.unsettled += not settled
         self._outputs_of = (self.state, inputs, flat.tolist())
         self.previous_inputs = dict(new)

@@ -78,6 +78,9 @@ class StepData(NamedTuple):
     gyro_coupling: np.ndarray
     stiff_coupling: np.ndarray
     torque_rows: np.ndarray      # (3, N) Y = M_θδ + γh G_θδ + βh² K_θδ: τ of an increment δ̈
+    # (11, N) [f(0); ∂f/∂δT; −M_θδ; G_θδ; −K_θδ]: the load f_δ(δT) − M_δθ θ̈ − G_δθ θ̇ −
+    # K_δθ θ is Σ_c w_c row_c with the weights w = (1, δT, θ̈, θ̇, θ) (``load_weights``)
+    load_rows: np.ndarray
 
 
 class Compliance(NamedTuple):
@@ -158,6 +161,24 @@ def panel_outputs(data: StepData, d, v, a, theta, theta_dot, load) -> np.ndarray
     out[7:10] = data.mass_coupling @ v
     out[10:10 + m] = w
     out[10 + m:] = tension
+    return out
+
+
+def load_weights(delta_T: float, theta, theta_dot, theta_ddot) -> np.ndarray:
+    """The weights (1, δT [K], θ̈ [rad/s²], θ̇ [rad/s], θ [rad]) of ``StepData.load_rows``."""
+    return np.array((1.0, delta_T, *theta_ddot, *theta_dot, *theta), dtype=np.float64)
+
+
+@njit(cache=True, fastmath=True)
+def external_load(data: StepData, weights: np.ndarray) -> np.ndarray:
+    """f_δ(δT) − M_δθ θ̈ − G_δθ θ̇ − K_δθ θ [N, N m] of the ``load_weights``."""
+    rows = data.load_rows
+    out = np.zeros(rows.shape[1])
+    for c in range(weights.size):
+        row, f = rows[c], weights[c]
+        if f != 0.0:
+            for j in range(out.size):
+                out[j] += f * row[j]
     return out
 
 
@@ -502,31 +523,30 @@ def panel_step(data: StepData, comps, d, v, a, h, load, base, members, r_cap, f_
             SETTLED if settled else UNSETTLED)
 
 
-
-
 @njit(cache=True)
-def panel_step_outputs(data: StepData, outputs_data: StepData, comps, d, v, a, h, load, base,
-                       members, r_cap, f_cap, size, theta, theta_dot, output_load):
-    """``panel_step`` (not coupled), then ``panel_outputs`` of its end state at the inputs
-    θ [rad], θ̇ [rad/s] and the load ``output_load`` [N], in one call while the state is in
+def panel_step_outputs(data: StepData, comps, d, v, a, h, weights, base, members, r_cap,
+                       f_cap, size):
+    """``panel_step`` (not coupled) under the load of the end-of-step ``load_weights``, then
+    ``panel_outputs`` of its end state at those inputs, in one call while the state is in
     cache (10 % off a co-simulation step): (d, v, a, base, members, r_cap, f_cap, size,
     status, outputs)."""
     zero = np.zeros(3)
     d, v, a, base, members, r_cap, f_cap, size, _, _, status = panel_step(
-        data, comps, d, v, a, h, load, base, members, r_cap, f_cap, size, False, zero, zero,
-        np.ones(3), 0.0, zero)
+        data, comps, d, v, a, h, external_load(data, weights), base, members, r_cap, f_cap,
+        size, False, zero, zero, np.ones(3), 0.0, zero)
+    thermal = external_load(data, weights[:2])
     return (d, v, a, base, members, r_cap, f_cap, size, status,
-            panel_outputs(outputs_data, d, v, a, theta, theta_dot, output_load))
+            panel_outputs(data, d, v, a, weights[8:11].copy(), weights[5:8].copy(), thermal))
+
 
 @njit(cache=True)
 def coupled_steps(data: StepData, outputs_data: StepData, comps, dt, substeps,
                   d, v, a, base, members, r_cap, f_cap, size, theta, inertia, orbit_rate,
-                  load_tidal, load_per_kelvin, delta_T, out_flat, out_theta, out_torque,
-                  out_unsettled):
+                  delta_T, out_flat, out_theta, out_torque, out_unsettled):
     """The monolithic solve's time loop, compiled: ``delta_T.size − 1`` communication steps
     of ``substeps`` coupled sub-steps of ``dt`` [s] each (``panel_step``; ``data`` is the
     step data of ``dt``), δT [K] ramped linearly from ``delta_T[j]`` to ``delta_T[j + 1]``
-    over step j, the load f(δT) = ``load_tidal`` + δT ``load_per_kelvin``.
+    over step j, the load f(δT) = f(0) + δT ∂f/∂δT (``StepData.load_rows``).
 
     ``theta`` (3, 3): θ [rad], θ̇ [rad/s], θ̈ [rad/s²] at the start. At the end of step j it
     records the Structure's flat outputs (``panel_outputs``) in ``out_flat[j]``, θ in
@@ -536,12 +556,13 @@ def coupled_steps(data: StepData, outputs_data: StepData, comps, dt, substeps,
     the loop at the failing step, with the state at its start."""
     unsettled = 0
     theta = theta.copy()
-    torque, load = np.zeros(3), load_tidal.copy()
+    torque, tidal, per_kelvin = np.zeros(3), data.load_rows[0], data.load_rows[1]
+    load = tidal.copy()
     for j in range(delta_T.size - 1):
         start, end = delta_T[j], delta_T[j + 1]
         for k in range(1, substeps + 1):
             delta = start + (end - start) * k / substeps
-            load = load_tidal + delta * load_per_kelvin
+            load = tidal + delta * per_kelvin
             theta_p, rate_p = predict(theta[0], theta[1], theta[2], dt)
             (d1, v1, a1, base1, members1, r1, f1, size1, a_theta, torque,
              status) = panel_step(data, comps, d, v, a, dt, load, base, members, r_cap, f_cap,

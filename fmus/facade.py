@@ -220,7 +220,7 @@ class ComponentSlave(Fmi2Slave):
             bad = [vr for vr in vrs if vr not in names]
             if bad:
                 self._fail(f"get{kind}", ValueError(f"valueReference {bad[0]} is not a "
-                                                    f"{kind} variable"))
+                                                    f"variable of type {kind}"))
                 return [0] * len(key[1])
             wanted = tuple(names[vr] for vr in vrs)
             plan = self._reads[key] = (wanted, tuple(n for n in wanted
@@ -246,7 +246,7 @@ class ComponentSlave(Fmi2Slave):
             target = settable.get(vr)
             if target is None:
                 self._fail(f"set{kind}", ValueError(f"valueReference {vr} is not a settable "
-                                                    f"{kind} variable"))
+                                                    f"variable of type {kind}"))
                 continue
             name, is_input = target
             store[name] = value

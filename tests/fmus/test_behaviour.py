@@ -117,3 +117,17 @@ def test_outputs_failing_after_a_step_are_logged_not_raised(driver, monkeypatch)
     monkeypatch.undo()
     d.step(50.0)
     assert d.get("true_anomaly")[0] > 0.0
+
+
+def test_wrong_value_references_are_logged_errors_not_crashes(driver):
+    """Setting an output, or getting a Real as an Integer, is an FMI error: it must be logged
+    (the importer sees an error message) and leave the instance usable; a Python exception
+    out of a pythonfmu callback would make the call fmi2Fatal and release the instance."""
+    d = driver("Environment")
+    out = d.vars["true_anomaly"].valueReference
+    d.fmu.setReal([out], [1.0])
+    assert any("not a settable variable of type Real" in line for line in d.log), d.log
+    assert d.fmu.getInteger([out]) == [0]
+    assert any("is not a variable of type Integer" in line for line in d.log), d.log
+    d.step(50.0)
+    assert d.get("true_anomaly")[0] > 0.0, "the instance did not survive the wrong calls"

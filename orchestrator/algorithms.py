@@ -72,6 +72,10 @@ class Exchange:
                       for c in system.connections]
         self.into = {name: [i for i, link in enumerate(self.links) if link.target_slave == name]
                      for name in self.slaves}
+        # per target slave: (connection, target variable, source slave, source variable)
+        self.feeds = {name: [(i, self.links[i].target_variable, self.links[i].source_slave,
+                              self.links[i].source_variable) for i in into]
+                      for name, into in self.into.items()}
         needed = {name: dict() for name in self.slaves}   # ordered sets of output names
         for link in self.links:
             needed[link.source_slave][link.source_variable] = None
@@ -81,6 +85,9 @@ class Exchange:
         self.current: Outputs = {}
         self.previous: Outputs | None = None
         self.scale = [0.0] * len(self.links)   # max |value| carried so far, per connection
+        # (index, source slave, source variable) of the Real connections: those with defects
+        self._real = [(i, link.source_slave, link.source_variable)
+                      for i, link in enumerate(self.links) if link.real]
 
     def read(self, name: str) -> dict[str, Any]:
         """The outputs of slave ``name`` in ``reading``: those connections need, and those
@@ -102,20 +109,21 @@ class Exchange:
     def advance(self, outputs: Outputs) -> None:
         """Make ``outputs`` the values at the newest communication point."""
         self.previous, self.current = (self.current or None), outputs
-        for i, link in enumerate(self.links):
-            if link.real:
-                self.scale[i] = max(self.scale[i], abs(self.source_value(outputs, i)))
+        scale = self.scale
+        for i, slave, variable in self._real:
+            value = abs(outputs[slave][variable])
+            if value > scale[i]:
+                scale[i] = value
 
     def compare(self, outputs: Outputs, used: dict[int, Any], iterations: int) -> StepReport:
         """The defects of the inputs ``used`` against the source values in ``outputs``."""
         defects, residual = [0.0] * len(self.links), 0.0
-        for i, link in enumerate(self.links):
-            if link.real:
-                new = self.source_value(outputs, i)
-                defects[i] = abs(new - used[i])
-                if defects[i]:
-                    scale = max(self.scale[i], abs(new), abs(used[i]))
-                    residual = max(residual, defects[i] / scale)
+        for i, slave, variable in self._real:
+            new = outputs[slave][variable]
+            defect = abs(new - used[i])
+            if defect:
+                defects[i] = defect
+                residual = max(residual, defect / max(self.scale[i], abs(new), abs(used[i])))
         return StepReport(residual, iterations, defects)
 
 
@@ -161,9 +169,8 @@ class Jacobi(Algorithm):
     def advance(self, exchange: Exchange, t: float, h: float) -> tuple[Outputs, StepReport]:
         used = {i: exchange.predict(i, self.extrapolation) for i in range(len(exchange.links))}
         for name, slave in exchange.slaves.items():
-            if exchange.into[name]:
-                slave.set_inputs({exchange.links[i].target_variable: used[i]
-                                  for i in exchange.into[name]})
+            if exchange.feeds[name]:
+                slave.set_inputs({target: used[i] for i, target, _, _ in exchange.feeds[name]})
         for slave in exchange.slaves.values():
             slave.do_step(t, h)
         outputs = {name: exchange.read(name) for name in exchange.slaves}
@@ -210,19 +217,18 @@ def _sequential_pass(exchange: Exchange, order: list[str], t: float, h: float,
     outputs: Outputs = dict(kept or {})
     used: dict[int, Any] = {}
     for name in order:
+        feeds = exchange.feeds[name]
         if kept and name in kept:             # its inputs come from kept slaves only
-            for i in exchange.into[name]:
-                link = exchange.links[i]
-                used[i] = outputs[link.source_slave][link.source_variable]
+            for i, _, source, variable in feeds:
+                used[i] = outputs[source][variable]
             continue
-        for i in exchange.into[name]:
-            link = exchange.links[i]
-            stepped = link.source_slave in outputs
-            used[i] = outputs[link.source_slave][link.source_variable] if stepped else guess(i)
+        values = {}
+        for i, target, source, variable in feeds:
+            value = outputs[source][variable] if source in outputs else guess(i)
+            used[i] = values[target] = value
         slave = exchange.slaves[name]
-        if exchange.into[name]:
-            slave.set_inputs({exchange.links[i].target_variable: used[i]
-                              for i in exchange.into[name]})
+        if values:
+            slave.set_inputs(values)
         slave.do_step(t, h)
         outputs[name] = exchange.read(name)
     return outputs, used
@@ -517,16 +523,17 @@ class Master:
             with deferred_interrupt() as interrupt:
                 try:
                     self._initialize(exchange)
-                    self._observe(times, 0, self.t0, exchange.current)
+                    self._observe(times, self.t0, exchange.current, self._due(0))
                     for k in range(n):
+                        due = self._due(k + 1)
                         if self.algorithm.single_pass:
-                            exchange.reading = self._reading(exchange, self._due(k + 1))
+                            exchange.reading = self._reading(exchange, due)
                         outputs, report = self.algorithm.advance(
                             exchange, self.t0 + k * self.step, self.step)
                         exchange.advance(outputs)
                         reports.append(report)
                         t = self.t0 + (k + 1) * self.step
-                        self._observe(times, k + 1, t, outputs)
+                        self._observe(times, t, outputs, due)
                         if on_step is not None:
                             on_step(k + 1, n, t)
                         if interrupt["set"]:
@@ -609,11 +616,11 @@ class Master:
                 exchange.needed}
         return reading
 
-    def _observe(self, times: list[float], k: int, t: float, outputs: Outputs) -> None:
-        """Call the observers due at communication point ``k``, after reading what they need
-        that the last reads of the step did not bring."""
+    def _observe(self, times: list[float], t: float, outputs: Outputs,
+                 due: tuple[int, ...]) -> None:
+        """Call the observers ``due`` at the communication point ``t`` [s], after reading
+        what they need that the last reads of the step did not bring."""
         times.append(t)
-        due = self._due(k)
         missing = {slave: names for slave, names in self._extra(self._exchange, due).items()
                    if names[0] not in outputs.get(slave, {})}
         if missing:

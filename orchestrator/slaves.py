@@ -345,7 +345,7 @@ class FMUSlave(Slave):
             if names is None else tuple(names)
         out: dict[str, Any] = {}
         for chosen, read in self._plan(self._plans, names, _GETTERS, self._reader):
-            out.update(zip(chosen, self._call(read)))
+            out.update(zip(chosen, read()))         # each read checks its status
         return out
 
     def _plan(self, cache: dict, names: tuple[str, ...], calls, make) -> list:
@@ -366,7 +366,7 @@ class FMUSlave(Slave):
 
     def _reader(self, refs: list[int], c_type, get: str | None):
         if get is None:                                  # strings: fmpy decodes nothing
-            return lambda: [v.decode() for v in self.fmu.getString(refs)]
+            return lambda: [v.decode() for v in self._call(self.fmu.getString, refs)]
         vr = (fmi2ValueReference * len(refs))(*refs)
         value = (c_type * len(refs))()
         function = self._raw(get)

@@ -1,6 +1,8 @@
 """Ten LEO orbits with the Fig. 16 δT (slack changing most steps): the monolithic solve and
 the co-simulation of the three FMUs (iterative, Gauss-Seidel, Jacobi), measured in the same run.
-Targets (issue 4): monolithic < 5 s, co-simulation within 1.5 × of it.
+Targets (issue 4): monolithic < 5 s, co-simulation within 1.5 × of it. Two floors are
+printed with them: the three components hand-coupled in plain Python (no master, no FMI,
+no recording), and the time of one FMI call through pythonfmu.
 
 This shared 2-core machine's speed drifts by ±30 % from hour to hour, so the run starts with a
 reference: the time of one band solve of the panel's step matrix (720 DOFs, half-bandwidth 50;
@@ -13,11 +15,14 @@ import time
 
 import numpy as np
 
+from components.attitude.model import Attitude
 from components.banded import cho_solve_banded
+from components.environment.model import Environment
 from components.structure.model import Structure
 from orchestrator.report import PAPER_SCENARIOS
 from orchestrator.scenario import load
-from orchestrator.simulate import simulate, summary
+from orchestrator.simulate import simulate, slave_parameters, summary
+from orchestrator.ssps import CONNECTIONS
 
 SCENARIO = PAPER_SCENARIOS / "fig19b_dynamics_leo_thermal.toml"
 
@@ -35,6 +40,66 @@ def measure(orbits: float, solver: str, algorithm: str = "iterative") -> dict:
           f"{s['steps'] / wall:7.1f} steps/s, {s['mean_iterations']:.2f} passes/step, "
           f"slack count changed in {changes} steps)")
     return {"wall": wall, **s}
+
+
+def hand_coupled_floor(orbits: float) -> float:
+    """Wall time [s] of a lower bound of any co-simulation of the Fig. 16 run that steps the
+    components from Python once per communication step: Gauss-Seidel (linear extrapolation
+    of the torque) written out by hand over the three components called directly, reading
+    only the connected outputs. No master, no FMI, no recording: not a solver, a bound."""
+    scenario = load(SCENARIO, [f"simulation.orbits={orbits}"])
+    params, h = slave_parameters(scenario), scenario.values["simulation.step"]
+    env, att, st = (Environment(**params["Environment"]), Attitude(**params["Attitude"]),
+                    Structure(**params["Structure"]))
+    started = time.perf_counter()
+    env.initialize(0.0)
+    env_out = env.outputs()
+    att.set_inputs(orbit_rate=env_out["orbit_rate"])
+    att.initialize(0.0)
+    feeds = [(c.source_variable, c.target_variable) for c in CONNECTIONS
+             if c.source_slave == "Attitude" and c.target_slave == "Structure"]
+    names = [source for source, _ in feeds]
+    att_out = att.outputs(names)
+    st.set_inputs(orbit_rate=env_out["orbit_rate"],
+                  temperature_difference=env_out["temperature_difference"],
+                  **{target: att_out[source] for source, target in feeds})
+    st.initialize(0.0)
+    torque_names = ("torque_x", "torque_y", "torque_z")
+    torque = previous = [st.outputs(torque_names)[n] for n in torque_names]
+    for k in range(scenario.simulation_steps()):
+        env.step(k * h, h)
+        delta_T = env.outputs(("temperature_difference",))["temperature_difference"]
+        guess = [2.0 * now - before for now, before in zip(torque, previous)]
+        att.set_inputs(**dict(zip(torque_names, guess)))
+        att.step(k * h, h)
+        att_out = att.outputs(names)
+        st.set_inputs(temperature_difference=delta_T,
+                      **{target: att_out[source] for source, target in feeds})
+        st.step(k * h, h)
+        out = st.outputs(torque_names)
+        previous, torque = torque, [out[n] for n in torque_names]
+    return time.perf_counter() - started
+
+
+def fmi_round_trip_us(repeats: int = 5000) -> float:
+    """Best-of-5 time [µs] of one fmi2GetReal of one output of the Environment FMU (our
+    facade behind pythonfmu's C wrapper, called through ctypes as the master does): the
+    transport floor of one FMI call."""
+    from orchestrator.simulate import system
+
+    slave = system(load(SCENARIO, []), "cosim").slaves["Environment"]
+    try:
+        slave.initialize(0.0)
+        slave.get_outputs(("orbit_rate",))
+        best = np.inf
+        for _ in range(5):
+            started = time.perf_counter()
+            for _ in range(repeats):
+                slave.get_outputs(("orbit_rate",))
+            best = min(best, (time.perf_counter() - started) / repeats)
+    finally:
+        slave.terminate()
+    return best * 1e6
 
 
 def reference_solve_us(repeats: int = 2000) -> float:
@@ -64,7 +129,16 @@ if __name__ == "__main__":
     cosim = measure(orbits, "cosim")
     seidel = measure(orbits, "cosim", "gauss-seidel")
     jacobi = measure(orbits, "cosim", "jacobi")
+    floor = hand_coupled_floor(orbits)
+    steps = mono["steps"]
+    print(f"{'hand-coupled':>10s} {'bound':>12s}: {floor:8.2f} s wall (components called "
+          f"directly, no master, no FMI, no recording)")
+    print(f"FMI round trip (one fmi2GetReal, pythonfmu): {fmi_round_trip_us():.1f} µs; a "
+          f"Gauss-Seidel step makes 9 FMI calls")
     print(f"monolithic / 5 s target                 : {mono['wall'] / 5.0:6.2f}")
     for name, run in (("iterative", cosim), ("gauss-seidel", seidel), ("jacobi", jacobi)):
         print(f"co-simulation {name:>12s} / monolithic : {run['wall'] / mono['wall']:6.2f} "
               f"(target 1.5)")
+    print(f"hand-coupled bound     / monolithic     : {floor / mono['wall']:6.2f} "
+          f"(the co-simulation's Python floor, {(floor - mono['wall']) / steps * 1e6:.0f} "
+          f"µs a step over the monolithic)")

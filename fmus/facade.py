@@ -282,17 +282,19 @@ class ComponentSlave(Fmi2Slave):
         return True
 
     def _get_fmu_state(self) -> dict:
-        """The whole state: the component's evolving state and the values of the parameters
-        and inputs (the outputs follow from the state, recomputed on demand after a restore)."""
+        """The whole state: the component's evolving state, the values of the parameters
+        and inputs, and the inputs set since the last step, which the model has not taken
+        yet (the outputs follow from the state, recomputed on demand after a restore)."""
         model_state = None if self.model is None else self.model.get_state()
         return {"model": model_state,
-                "values": {name: self.values[name] for name in self._settable}}
+                "values": {name: self.values[name] for name in self._settable},
+                "pending": dict(self._pending)}
 
     def _set_fmu_state(self, state: dict) -> None:
         if state["model"] is not None:
             self.model.set_state(state["model"])
         self.values.update(state["values"])
-        self._pending.clear()           # the model's state holds the inputs it was saved with
+        self._pending = dict(state["pending"])
         self._fresh = None if self.model is None else set()   # outputs of the restored state
 
     @staticmethod

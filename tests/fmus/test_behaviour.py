@@ -131,3 +131,19 @@ def test_wrong_value_references_are_logged_errors_not_crashes(driver):
     assert any("is not a variable of type Integer" in line for line in d.log), d.log
     d.step(50.0)
     assert d.get("true_anomaly")[0] > 0.0, "the instance did not survive the wrong calls"
+
+
+def test_state_saved_between_a_set_and_its_step_repeats_the_step(driver):
+    """An importer may save the FMU state after setting the inputs of a step and before
+    doStep: the restored instance must step with those inputs, as the first time."""
+    d = driver("Attitude")
+    d.set(torque_y=3e5)
+    state = d.fmu.getFMUstate()
+    d.step(5.0)
+    first = d.get("pitch", "pitch_rate")
+    d.fmu.setFMUstate(state)
+    d.step_count = 0
+    d.step(5.0)
+    d.fmu.freeFMUstate(state)
+    assert d.get("pitch", "pitch_rate") == first, "the restored step lost the inputs set"
+    assert first[1] != 0.0, "the torque set before the save did not act"

@@ -26,7 +26,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException, calloc, free
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Error, fmi2Integer,
-                       fmi2Real, fmi2True, fmi2ValueReference, fmi2Warning)
+                       fmi2OK, fmi2Real, fmi2True, fmi2ValueReference, fmi2Warning)
 from fmpy.logging import addLoggerProxy
 
 from components.ports import Port, PortedComponent
@@ -265,8 +265,7 @@ class FMUSlave(Slave):
             result = function(*args, **kwargs)
         except FMICallException as error:
             raise SlaveError(self.name, self._time, self._messages(first, str(error))) from error
-        if any(status >= fmi2Error for status, _ in self.log[first:]):
-            raise SlaveError(self.name, self._time, self._messages(first, function.__name__))
+        self._status(fmi2OK, function.__name__, first)       # fmpy raised for a bad status
         return result
 
     def _messages(self, first: int, fallback: str) -> str:

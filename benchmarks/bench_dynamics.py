@@ -23,11 +23,11 @@ from components.attitude.model import Attitude
 from components.banded import cho_solve_banded
 from components.environment.model import Environment
 from components.structure.model import Structure
-from orchestrator.report import PAPER_SCENARIOS
-from orchestrator.scenario import load
-from orchestrator.description import describe
-from orchestrator.simulate import simulate, summary
-from orchestrator.registry import DEFAULT_CONNECTIONS as CONNECTIONS
+from orchestrator.report.reproduce import PAPER_SCENARIOS
+from orchestrator.scenario.file import load
+from orchestrator.scenario.structure import describe
+from orchestrator.run.simulate import simulate, summary
+from orchestrator.scenario.registry import DEFAULT_CONNECTIONS as CONNECTIONS
 
 SCENARIO = PAPER_SCENARIOS / "fig19b_dynamics_leo_thermal.toml"
 
@@ -91,7 +91,7 @@ def fmi_round_trip_us(repeats: int = 5000) -> float:
     """Best-of-5 time [µs] of one fmi2GetReal of one output of the Environment FMU (our
     facade behind pythonfmu's C wrapper, called through ctypes as the master does): the
     transport floor of one FMI call."""
-    from orchestrator.simulate import system
+    from orchestrator.run.simulate import system
 
     slave = system(load(SCENARIO, []), "cosim").slaves["Environment"]
     try:

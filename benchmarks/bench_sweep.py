@@ -7,10 +7,10 @@ import os
 import sys
 import time
 
-from orchestrator import distributed
-from orchestrator.report import PAPER_SCENARIOS
-from orchestrator.run import _sweep_entries
-from orchestrator.scenario import load
+from orchestrator.engine import cluster as distributed
+from orchestrator.report.reproduce import PAPER_SCENARIOS
+from orchestrator.run.folder import _sweep_entries
+from orchestrator.scenario.file import load
 
 SCENARIO = PAPER_SCENARIOS / "fig07_diameter_sweep_leo.toml"
 VALUES = "[0.0004642, 0.0006813, 0.001, 0.002154, 0.004642, 0.01]"

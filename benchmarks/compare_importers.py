@@ -30,7 +30,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from orchestrator import ssp  # noqa: E402
+from orchestrator.ssp import archive as ssp  # noqa: E402
 from orchestrator.cli import main as ssps  # noqa: E402
 
 FIG19B = REPO / "scenarios" / "paper" / "fig19b_dynamics_leo_thermal.toml"

@@ -13,9 +13,9 @@ import sys
 import traceback
 from pathlib import Path
 
-from orchestrator.folders import check_writable, claimed
-from orchestrator.interrupts import stops_interrupt
-from orchestrator.scenario import ScenarioError, load
+from orchestrator.safety.folders import check_writable, claimed
+from orchestrator.safety.interrupts import stops_interrupt
+from orchestrator.scenario.file import ScenarioError, load
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 DEFAULT_RESULTS = Path("results")
@@ -37,17 +37,17 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    if args.scenario.suffix.lower() == ".ssp":      # an SSP archive (orchestrator.ssp)
-        from orchestrator.ssp import run_command
+    if args.scenario.suffix.lower() == ".ssp":      # an SSP archive (orchestrator.ssp.archive)
+        from orchestrator.ssp.archive import run_command
 
         return run_command(args.scenario, args.out, args.set)
     scenario = load(args.scenario, args.set)
     out = args.out or DEFAULT_RESULTS / scenario.name
     check_writable(out)                             # before any work
     # Imported after validation: bad input is reported without loading the solvers.
-    from orchestrator.distributed import engine_for
-    from orchestrator.run import execute
-    from orchestrator.simulate import preflight
+    from orchestrator.engine.cluster import engine_for
+    from orchestrator.run.folder import execute
+    from orchestrator.run.simulate import preflight
 
     preflight(scenario)
     engine = engine_for(scenario, args.scheduler)   # an unreachable scheduler: exit 2 here
@@ -72,20 +72,20 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from orchestrator.report import reproduce
+    from orchestrator.report.reproduce import reproduce
 
     return EXIT_OK if reproduce(args.out or DEFAULT_RESULTS / "reproduce", args.set) \
         else EXIT_FAILED
 
 
 def _export_ssp(args: argparse.Namespace) -> int:
-    from orchestrator.ssp import export_command
+    from orchestrator.ssp.archive import export_command
 
     return export_command(args.scenario, args.out, args.set)
 
 
 def _fmus_build(args: argparse.Namespace) -> int:
-    from orchestrator.registry import build_fmus
+    from orchestrator.scenario.registry import build_fmus
 
     for name, path in build_fmus(args.out or Path("fmus") / "dist").items():
         print(f"{name}: {path}")

@@ -14,7 +14,7 @@ from components.structure.equilibrium import solve_equilibrium
 from components.structure.floating_frame import FloatingFrameModel
 from components.structure.modes import natural_modes
 from components.structure.params import StructureParams
-from orchestrator.convergence import mesh_convergence, render_convergence
+from orchestrator.report.convergence import mesh_convergence, render_convergence
 
 LEO_RATE = math.sqrt(3.986004418e14 / (6378.137e3 + 500e3) ** 3)
 

@@ -9,7 +9,7 @@ from components.coupled.monolithic import MonolithicSolver
 from components.attitude.model import Attitude
 from components.environment.model import Environment
 from components.structure.model import Structure
-from orchestrator.registry import DEFAULT_CONNECTIONS as CONNECTIONS
+from orchestrator.scenario.registry import DEFAULT_CONNECTIONS as CONNECTIONS
 from tests.conftest import LEO_RADIUS, orbit_rate
 
 N_LEO = orbit_rate(LEO_RADIUS)

@@ -5,7 +5,7 @@ from fmpy.fmi2 import fmi2Error
 from fmpy.validation import validate_fmu
 
 from fmus.build import is_up_to_date, sources_of
-from orchestrator.registry import build_fmus, entries
+from orchestrator.scenario.registry import build_fmus, entries
 
 NAMES = tuple(entries())
 

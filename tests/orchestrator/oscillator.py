@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from components.ports import Port, PortedComponent
-from orchestrator.slaves import InProcessSlave
+from orchestrator.master.slaves import InProcessSlave
 
 # a step time no test reaches [s] (port values must be finite)
 NEVER = 1e30          # [s] the largest number a port takes (components.ports.MAGNITUDE_LIMIT)

@@ -8,8 +8,8 @@ import zlib
 import pytest
 
 from crafted_zips import patch, write_zip
-from orchestrator import archive
-from orchestrator.archive import FMU_LIMITS, SSP_LIMITS, ArchiveError
+from orchestrator.safety import archive
+from orchestrator.safety.archive import FMU_LIMITS, SSP_LIMITS, ArchiveError
 
 MIB = 2 ** 20
 
@@ -29,7 +29,7 @@ def _refused(path, limits, *words, extract_to=None):
 
 def test_our_fmus_are_within_the_fmu_limits():
     """The limits admit what we build (65 members, ~1 MB, ratio ≤ 16 : 1)."""
-    from orchestrator.registry import build_fmus
+    from orchestrator.scenario.registry import build_fmus
 
     for path in build_fmus("fmus/dist").values():
         members = archive.check(path, FMU_LIMITS)

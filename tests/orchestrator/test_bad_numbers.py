@@ -11,9 +11,9 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator import caps
+from orchestrator.safety import caps
 from orchestrator.cli import main
-from orchestrator.scenario import load
+from orchestrator.scenario.file import load
 
 STATIC = """[scenario]
 kind = "equilibrium"

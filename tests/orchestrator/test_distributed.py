@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 from distributed import LocalCluster
 
-from orchestrator import distributed
+from orchestrator.engine import cluster as distributed
 from orchestrator.cli import main
 
 # Three tether diameters at LEO on the default model; 1.3e-4 m is below the ~1.39e-4 m at
@@ -221,7 +221,7 @@ def test_the_interrupted_sync_traceback_of_distributed_is_dropped_and_nothing_el
     when Ctrl-C comes first; tornado logs its NameError with a traceback (seen 2 in ~10 runs
     of the Ctrl-C test under load). The filter drops that record alone: a NameError from
     anywhere else, and any other error, still reach the log."""
-    from orchestrator.distributed import _InterruptedSyncNoise
+    from orchestrator.engine.cluster import _InterruptedSyncNoise
 
     def record_of(raise_it):
         try:

@@ -3,7 +3,7 @@ the Euler-angle axis rule are checked exactly."""
 import numpy as np
 import pytest
 
-from orchestrator import figures_dynamics as fd
+from orchestrator.results import figures_dynamics as fd
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 ANOMALY = np.linspace(0.0, 60.0, 601)          # 10 orbits, every 0.1 rad

@@ -6,14 +6,14 @@ from datetime import datetime, timezone
 import numpy as np
 import pytest
 
-from orchestrator import induced
-from orchestrator.distributed import Engine
-from orchestrator.report import PAPER_SCENARIOS
-from orchestrator.folders import claimed
-from orchestrator.run import execute
-from orchestrator.runlog import RunLog
-from orchestrator.scenario import load
-from orchestrator.simulate import simulate
+from orchestrator.report import induced
+from orchestrator.engine.cluster import Engine
+from orchestrator.report.reproduce import PAPER_SCENARIOS
+from orchestrator.safety.folders import claimed
+from orchestrator.run.folder import execute
+from orchestrator.report.runlog import RunLog
+from orchestrator.scenario.file import load
+from orchestrator.run.simulate import simulate
 
 MONOLITHIC = "simulation.solver='monolithic'"
 

@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from orchestrator import ssp
-from orchestrator.algorithms import algorithm_for
-from orchestrator.assembly import observers_for
-from orchestrator.execution import Master
+from orchestrator.ssp import archive as ssp
+from orchestrator.master.algorithms import algorithm_for
+from orchestrator.run.assembly import observers_for
+from orchestrator.master.execution import Master
 from orchestrator.cli import main
 
 pytest.importorskip("libcosimpy", reason="libcosimpy (test extra) is not installed")

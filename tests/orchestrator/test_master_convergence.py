@@ -14,11 +14,11 @@ from oscillator import MassOne, MassTwo, monolithic_newmark, oscillator_matrices
     oscillator_parameters
 from scipy.integrate import solve_ivp
 
-from orchestrator.algorithms import GaussSeidel, IterativeGaussSeidel, Jacobi
-from orchestrator.execution import Master
-from orchestrator.observers import Recorder, SumMonitor
-from orchestrator.slaves import InProcessSlave
-from orchestrator.system import Connection, System
+from orchestrator.master.algorithms import GaussSeidel, IterativeGaussSeidel, Jacobi
+from orchestrator.master.execution import Master
+from orchestrator.master.observers import Recorder, SumMonitor
+from orchestrator.master.slaves import InProcessSlave
+from orchestrator.master.system import Connection, System
 
 T_END = 10.0                                    # s, about 1.5 periods of the slow mode
 STEPS = (0.02, 0.01, 0.005, 0.0025)             # s

@@ -7,12 +7,12 @@ import pytest
 from oscillator import MassOne, MassTwo, Probe, SpySlave, Source
 
 from components.attitude.model import Attitude
-from orchestrator import registry
-from orchestrator.algorithms import GaussSeidel, IterativeGaussSeidel, Jacobi
-from orchestrator.execution import Master
-from orchestrator.observers import Recorder, SumMonitor
-from orchestrator.slaves import FMUSlave, InProcessSlave, SlaveError
-from orchestrator.system import Connection, System, SystemStructureError, split_endpoint
+from orchestrator.scenario import registry
+from orchestrator.master.algorithms import GaussSeidel, IterativeGaussSeidel, Jacobi
+from orchestrator.master.execution import Master
+from orchestrator.master.observers import Recorder, SumMonitor
+from orchestrator.master.slaves import FMUSlave, InProcessSlave, SlaveError
+from orchestrator.master.system import Connection, System, SystemStructureError, split_endpoint
 
 
 def source_probe(events, connections=(("source.y", "probe.u"),), order=("source", "probe"),

@@ -4,8 +4,8 @@ import io
 
 import pytest
 
-from orchestrator import progress
-from orchestrator.progress import Progress
+from orchestrator.engine import progress
+from orchestrator.engine.progress import Progress
 
 
 @pytest.fixture

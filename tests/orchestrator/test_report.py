@@ -6,11 +6,11 @@ so the report they give has the same verdicts: Fig. 22's largest yaw, the librat
 initial rates, exceeds the bound and its thermally induced part does not."""
 import pytest
 
-from orchestrator.labels import NAMED
-from orchestrator.markdown import EMPTY
-from orchestrator.published import GEO_TENSION, PUBLISHED
-from orchestrator.report import PAPER_SCENARIOS, render
-from orchestrator.scenario import load
+from orchestrator.results.labels import NAMED
+from orchestrator.report.markdown import EMPTY
+from orchestrator.report.published import GEO_TENSION, PUBLISHED
+from orchestrator.report.reproduce import PAPER_SCENARIOS, render
+from orchestrator.scenario.file import load
 
 LIBRATION = {"roll": 6.57e-4, "pitch": 6.96e-4, "yaw": 3.956e-3}     # fig19a [rad]
 AMPLITUDES = [0.1, 0.4, 0.7, 1.0]

@@ -1,7 +1,7 @@
 """The whole reproduction, read as a user reads report.md. Slow: about 2 minutes here."""
 import pytest
 
-from orchestrator.report import reproduce
+from orchestrator.report.reproduce import reproduce
 from tests.orchestrator.test_report import (assert_no_empty_column, cells, exceeded_bounds,
                                             section, table_row)
 

@@ -5,8 +5,8 @@ import json
 
 import numpy as np
 
-from orchestrator import report_sun
-from orchestrator.scenario import load
+from orchestrator.report import sun as report_sun
+from orchestrator.scenario.file import load
 
 ANGLES = ("roll", "pitch", "yaw")
 

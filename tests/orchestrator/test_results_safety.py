@@ -15,9 +15,9 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator import figures
+from orchestrator.results import figures
 from orchestrator.cli import main
-from orchestrator.folders import LOCK_NAME, claimed
+from orchestrator.safety.folders import LOCK_NAME, claimed
 
 REPO = Path(__file__).resolve().parents[2]
 FMU_DIR = REPO / "fmus" / "dist"

@@ -6,7 +6,7 @@ import pytest
 
 from components.orbit import EARTH_RADIUS, GEO_RADIUS
 from components.structure.params import StructureParams
-from orchestrator.scenario import ScenarioError, load, parse_override, schema, structure_keys
+from orchestrator.scenario.file import ScenarioError, load, parse_override, schema, structure_keys
 
 
 def write(tmp_path, text, name="case.toml"):

@@ -21,12 +21,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestrator import simulate, ssp
-from orchestrator.algorithms import algorithm_for
-from orchestrator.assembly import observers_for
-from orchestrator.execution import Master
+from orchestrator.run import simulate
+
+from orchestrator.ssp import archive as ssp
+from orchestrator.master.algorithms import algorithm_for
+from orchestrator.run.assembly import observers_for
+from orchestrator.master.execution import Master
 from orchestrator.cli import main
-from orchestrator.scenario import load
+from orchestrator.scenario.file import load
 
 libcosimpy = pytest.importorskip("libcosimpy", reason="libcosimpy (test extra) is not installed")
 from libcosimpy.CosimEnums import CosimVariableType  # noqa: E402
@@ -242,8 +244,8 @@ def write_archive(path: Path, ssd: str, members: dict[str, bytes | Path] = ()) -
 
 def hand_archive(path: Path, scenario) -> Path:
     """The SSPS system of ``scenario`` written by hand: our FMUs renamed, one .ssv file."""
-    from orchestrator.description import describe
-    from orchestrator.registry import DEFAULT_CONNECTIONS, build_fmus
+    from orchestrator.scenario.structure import describe
+    from orchestrator.scenario.registry import DEFAULT_CONNECTIONS, build_fmus
 
     fmus = build_fmus(FMU_DIR)
     params = {n: _parameter_xml(v) for n, v in describe(scenario).parameters.items()}

@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 
 from crafted_zips import copy_zip, patch, write_zip
-from orchestrator.archive import FMU_LIMITS
+from orchestrator.safety.archive import FMU_LIMITS
 from orchestrator.cli import main
-from orchestrator.ssp import SSD_NAME
+from orchestrator.ssp.archive import SSD_NAME
 
 REPO = Path(__file__).resolve().parents[2]
 FIG19B = REPO / "scenarios" / "paper" / "fig19b_dynamics_leo_thermal.toml"

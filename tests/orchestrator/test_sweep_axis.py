@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.figures import log_spaced
+from orchestrator.results.figures import log_spaced
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 

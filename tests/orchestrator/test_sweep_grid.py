@@ -9,7 +9,7 @@ import pytest
 
 from components.orbit import EARTH_RADIUS
 from orchestrator.cli import main
-from orchestrator.scenario import ScenarioError, load
+from orchestrator.scenario.file import ScenarioError, load
 
 # 1.3e-4 m tethers cannot hold the panel at LEO (no stable equilibrium below ~1.39e-4 m); the
 # 2.8e-3 m default holds it with every tether taut at δT = 0, and at δT = −1 K.

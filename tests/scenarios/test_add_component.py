@@ -23,7 +23,7 @@ from components.orbit import CircularOrbit
 from components.structure.equilibrium import solve_equilibrium
 from components.structure.floating_frame import FloatingFrameModel
 from components.structure.params import StructureParams
-from orchestrator import registry
+from orchestrator.scenario import registry
 from orchestrator.cli import main
 
 TOY = Path(__file__).resolve().parents[1] / "toy"

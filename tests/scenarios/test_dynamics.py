@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from orchestrator.scenario import load
-from orchestrator.simulate import simulate
+from orchestrator.scenario.file import load
+from orchestrator.run.simulate import simulate
 
 BASE = """
 [scenario]

@@ -3,9 +3,9 @@ against the monolithic solve over one orbit and, statistically, over ten. Slow: 
 import numpy as np
 import pytest
 
-from orchestrator.report import PAPER_SCENARIOS
-from orchestrator.scenario import load
-from orchestrator.simulate import simulate, summary
+from orchestrator.report.reproduce import PAPER_SCENARIOS
+from orchestrator.scenario.file import load
+from orchestrator.run.simulate import simulate, summary
 
 pytestmark = pytest.mark.slow
 

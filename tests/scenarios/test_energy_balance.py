@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.assembly import summary
-from orchestrator.scenario import load
-from orchestrator.simulate import simulate
+from orchestrator.run.assembly import summary
+from orchestrator.scenario.file import load
+from orchestrator.run.simulate import simulate
 
 PAPER = Path(__file__).resolve().parents[2] / "scenarios" / "paper"
 

@@ -6,10 +6,10 @@ import math
 import pytest
 
 from components.orbit import EARTH_RADIUS, GEO_RADIUS
-from orchestrator.published import PUBLISHED
-from orchestrator.report import PAPER_SCENARIOS, reproduce
-from orchestrator.run import execute
-from orchestrator.scenario import load
+from orchestrator.report.published import PUBLISHED
+from orchestrator.report.reproduce import PAPER_SCENARIOS, reproduce
+from orchestrator.run.folder import execute
+from orchestrator.scenario.file import load
 
 LEO_RADIUS = EARTH_RADIUS + 500e3
 PAPER = sorted(PAPER_SCENARIOS.glob("*.toml"))

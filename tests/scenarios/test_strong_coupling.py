@@ -10,8 +10,8 @@ import pytest
 
 from components.orbit import CircularOrbit
 from orchestrator.cli import main
-from orchestrator.scenario import load
-from orchestrator.simulate import simulate
+from orchestrator.scenario.file import load
+from orchestrator.run.simulate import simulate
 REPO = Path(__file__).resolve().parents[2]
 FIG19B = REPO / "scenarios" / "paper" / "fig19b_dynamics_leo_thermal.toml"
 ANGLES = ("roll", "pitch", "yaw")

@@ -14,12 +14,12 @@ from components.frames import dcm_BO
 from components.orbit import GEO_RADIUS, CircularOrbit
 from components.structure.params import StructureParams
 from components.structure.radiation_pressure import ALUMINIUM_FACE, CELL_FACE, plate_force
-from orchestrator import registry
-from orchestrator.assembly import summary
+from orchestrator.scenario import registry
+from orchestrator.run.assembly import summary
 from orchestrator.cli import main
-from orchestrator.description import describe
-from orchestrator.scenario import load
-from orchestrator.simulate import simulate
+from orchestrator.scenario.structure import describe
+from orchestrator.scenario.file import load
+from orchestrator.run.simulate import simulate
 
 REPO = Path(__file__).resolve().parents[2]
 FIG19B = REPO / "scenarios" / "paper" / "fig19b_dynamics_leo_thermal.toml"

@@ -11,9 +11,9 @@ import pytest
 
 from components.orbit import CircularOrbit
 from components.structure.params import StructureParams
-from orchestrator.registry import build_fmus
-from orchestrator.scenario import load
-from orchestrator.simulate import simulate
+from orchestrator.scenario.registry import build_fmus
+from orchestrator.scenario.file import load
+from orchestrator.run.simulate import simulate
 
 SCENARIO = "scenarios/paper/fig19b_dynamics_leo_thermal.toml"
 ORBITS = 0.1

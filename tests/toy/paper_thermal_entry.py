@@ -2,7 +2,7 @@
 noon at ν = π/2, is the Environment's default)."""
 from pathlib import Path
 
-from orchestrator.registry import ComponentEntry
+from orchestrator.scenario.registry import ComponentEntry
 from paper_thermal import PaperThermal
 
 HERE = Path(__file__).resolve().parent

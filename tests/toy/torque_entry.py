@@ -2,8 +2,8 @@
 (``[torque] x, y, z`` [N m]) and how a scenario sets its parameters."""
 from pathlib import Path
 
-from orchestrator.keys import Key
-from orchestrator.registry import ComponentEntry
+from orchestrator.scenario.keys import Key
+from orchestrator.scenario.registry import ComponentEntry
 from torque_source import ConstantTorque
 
 HERE = Path(__file__).resolve().parent

@@ -1,0 +1,247 @@
+"""Sweep engines: run the points of a sweep serially or in parallel on Dask distributed.
+
+An engine maps one module-level function over the argument tuples of the points and returns,
+in the order of the points, ``(result, None)`` or ``(None, "Type: message")`` for a point whose
+function raised — a failed point never sinks the others. The Dask engine starts an embedded
+``LocalCluster`` (2 worker processes, one thread each, on 127.0.0.1, no dashboard) when it is
+entered, or connects to an existing scheduler at once (so that an unreachable address is
+bad input, reported before anything is written). Workers import the function's module: the
+project must be installed where they run (it is, editable, for a ``LocalCluster``), and
+relative paths in a scenario are read from the workers' working folder.
+
+``ssps run --scheduler ADDRESS`` picks the engine (``none``: serial); ``execute`` run without
+one, e.g. by ``ssps reproduce``, sweeps on a fresh ``LocalCluster``.
+"""
+from __future__ import annotations
+
+import contextlib
+import logging
+import shutil
+import signal
+import sys
+import tempfile
+import threading
+import time
+from contextvars import ContextVar
+from typing import Any, Callable, Sequence
+
+from orchestrator.safety.interrupts import ctrl_c
+from orchestrator.scenario.file import Scenario, ScenarioError
+
+SERIAL = "none"                # --scheduler none: run the points in this process, in order
+CONNECT_TIMEOUT_s = 5.0        # to reach a scheduler and find a worker there [s]
+LOCAL_WORKERS = 2
+
+Outcome = tuple[Any, "str | None"]
+# the error of the points that Ctrl-C kept from finishing (the others are kept)
+INTERRUPTED = "interrupted (Ctrl-C) before it finished"
+_active: ContextVar["Engine | None"] = ContextVar("sweep_engine", default=None)
+
+
+def failure(exc: BaseException) -> str:
+    """A point's error as one line: the exception type and message."""
+    return f"{type(exc).__name__}: {exc}"
+
+
+def failed(outcome: Outcome) -> bool:
+    """The point raised, or returned a result dict with an ``error`` (no equilibrium)."""
+    result, error = outcome
+    return error is not None or (isinstance(result, dict) and "error" in result)
+
+
+class Engine:
+    """Serial engine; also the interface. Use ``with engine:`` around the runs that use it."""
+
+    name = "serial"
+
+    def __enter__(self) -> "Engine":
+        self._token = _active.set(self)
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        _active.reset(self._token)
+        self.close()
+
+    def close(self) -> None:
+        """Release what the engine holds (nothing, serially)."""
+
+    def map(self, fn: Callable, args: Sequence[tuple],
+            progress: "PointsProgress") -> list[Outcome]:
+        """``fn(*a)`` for each ``a`` of ``args``, in order; exceptions become outcomes, and
+        Ctrl-C makes every point not yet finished an ``INTERRUPTED`` one."""
+        outcomes: list[Outcome] = []
+        try:
+            for a in args:
+                try:
+                    outcomes.append((fn(*a), None))
+                except Exception as exc:
+                    if ctrl_c(exc):
+                        raise KeyboardInterrupt from None
+                    outcomes.append((None, failure(exc)))
+                progress.update(len(outcomes), sum(map(failed, outcomes)))
+        except KeyboardInterrupt:
+            outcomes += [(None, INTERRUPTED)] * (len(args) - len(outcomes))
+        return outcomes
+
+
+class _InterruptedSyncNoise(logging.Filter):
+    """Drops one record: the traceback distributed (2026.11) logs through tornado when Ctrl-C
+    interrupts ``distributed.utils.sync`` before its future exists — the callback ``cancel``
+    it leaves then reads the unassigned ``future`` (NameError). It says nothing of the run,
+    which stops cleanly; the README promises no traceback on Ctrl-C."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        error = record.exc_info[1] if record.exc_info else None
+        if not isinstance(error, NameError):
+            return True
+        frame = error.__traceback__
+        while frame.tb_next is not None:
+            frame = frame.tb_next
+        code = frame.tb_frame.f_code
+        return not (code.co_name == "cancel"
+                    and code.co_filename.endswith(("distributed/utils.py",
+                                                   "distributed\\utils.py")))
+
+
+# kept for the process: the callback may run while the cluster closes, or after
+logging.getLogger("tornado.application").addFilter(_InterruptedSyncNoise())
+
+
+class DaskEngine(Engine):
+    """Points as Dask tasks, on an embedded LocalCluster (``address`` None) or a scheduler."""
+
+    def __init__(self, address: str | None = None, timeout: float | None = None):
+        self.address, self.cluster, self.client, self.scratch = address, None, None, None
+        self.timeout = CONNECT_TIMEOUT_s if timeout is None else timeout
+        self.name = f"dask at {address}" if address else f"dask, {LOCAL_WORKERS} local workers"
+        if address:
+            self.client = _connect(address, self.timeout)
+
+    def __enter__(self) -> "DaskEngine":
+        if self.client is None:
+            from distributed import Client, LocalCluster
+
+            # the workers' temporary folder (their FMUs' extractions, Dask's scratch) is
+            # this one, removed with the cluster: a worker stopped in the middle of a point
+            # is killed by its nanny and cannot remove its own
+            self.scratch = tempfile.mkdtemp(prefix="ssps_sweep_")
+            with _workers_ignore_ctrl_c():
+                self.cluster = LocalCluster(n_workers=LOCAL_WORKERS, threads_per_worker=1,
+                                            processes=True, host="127.0.0.1",
+                                            dashboard_address=None,
+                                            silence_logs=logging.ERROR,
+                                            local_directory=self.scratch,
+                                            env={"TMPDIR": self.scratch})
+            self.client = Client(self.cluster, set_as_default=False)
+        return super().__enter__()
+
+    def close(self) -> None:
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+        if self.scratch is not None:
+            shutil.rmtree(self.scratch, ignore_errors=True)
+        self.client = self.cluster = self.scratch = None
+
+    def map(self, fn: Callable, args: Sequence[tuple],
+            progress: "PointsProgress") -> list[Outcome]:
+        from distributed import as_completed
+
+        # pure=False: a point is computed again on every run, never taken from a cache
+        futures = [self.client.submit(fn, *a, pure=False) for a in args]
+        index = {f.key: i for i, f in enumerate(futures)}
+        outcomes: list[Outcome | None] = [None] * len(futures)
+        done = bad = 0
+        try:
+            for future in as_completed(futures, loop=self.client.loop):
+                outcome = ((future.result(), None) if future.status == "finished"
+                           else (None, failure(future.exception())))
+                outcomes[index[future.key]] = outcome
+                done, bad = done + 1, bad + failed(outcome)
+                progress.update(done, bad)
+        except KeyboardInterrupt:
+            self.client.cancel([f for f, o in zip(futures, outcomes) if o is None])
+            outcomes = [(None, INTERRUPTED) if o is None else o for o in outcomes]
+        return outcomes
+
+
+def engine_for(scenario: Scenario, scheduler: str | None) -> Engine:
+    """The engine of an ``ssps run`` (a serial one for what is not a sweep).
+
+    ``scheduler``: None for an embedded LocalCluster, ``"none"`` for serial, or a scheduler
+    address (``tcp://host:port``), reached now: ScenarioError if it cannot be.
+    """
+    if scenario.kind != "sweep" or scheduler == SERIAL:
+        return Engine()
+    return DaskEngine(scheduler)
+
+
+def run_points(fn: Callable, args: Sequence[tuple], label: str) -> list[Outcome]:
+    """Map ``fn`` over the points' ``args`` on the active engine (default: a LocalCluster)."""
+    engine = _active.get()
+    progress = PointsProgress(label, len(args))
+    try:
+        if engine is not None:
+            return engine.map(fn, args, progress)
+        with DaskEngine() as local:
+            return local.map(fn, args, progress)
+    finally:
+        progress.close()
+
+
+@contextlib.contextmanager
+def _workers_ignore_ctrl_c():
+    """SIGINT ignored while the LocalCluster starts its worker processes, which keep that
+    disposition: Ctrl-C at a terminal reaches the whole process group, and it is this process
+    that stops the sweep (keeping the finished points) and then closes the cluster."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _connect(address: str, timeout: float):
+    from distributed import Client
+
+    try:
+        client = Client(address, timeout=timeout, set_as_default=False)
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        raise ScenarioError(f"--scheduler {address}: no Dask scheduler reachable within "
+                            f"{timeout:g} s ({exc})") from None
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except (OSError, TimeoutError) as exc:
+        client.close()
+        raise ScenarioError(f"--scheduler {address}: the scheduler has no workers "
+                            f"({exc})") from None
+    return client
+
+
+class PointsProgress:
+    """One line on stderr: points done of the total, failed ones, time left; every 0.5 s."""
+
+    def __init__(self, label: str, total: int, stream=None, every: float = 0.5):
+        self.label, self.total, self.every = label, total, every
+        self.stream = stream if stream is not None else sys.stderr
+        self.started, self.drawn = time.perf_counter(), 0.0
+
+    def update(self, done: int, failed: int) -> None:
+        now = time.perf_counter()
+        if now - self.drawn < self.every and done < self.total:
+            return
+        self.drawn = now
+        left = (now - self.started) / done * (self.total - done) if done else float("inf")
+        width = 30
+        filled = int(width * done / max(self.total, 1))
+        self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] "
+                          f"{done}/{self.total} points, {failed} failed, {left:5.0f} s left")
+        self.stream.flush()
+
+    def close(self) -> None:
+        self.stream.write("\n")
+        self.stream.flush()

@@ -1,0 +1,231 @@
+"""A scenario's system as data: its components, their connections and parameter values.
+
+A preset system (``preset = "paper"``, the default: ``registry.DEFAULT_COMPONENTS`` and
+``DEFAULT_CONNECTIONS``; or ``"sun"``: with the Thermal component, ``registry.SYSTEMS``) with
+what the rest of the scenario's ``[system]`` table changes, close to an SSP system structure:
+
+- ``components = {Torque = "ConstantTorque", Attitude = "AttitudeQuaternion"}``: an
+  instance name and a registered component (or an ``.fmu`` file, a component we do not
+  know); a new name adds a component, a preset one's name replaces it;
+- ``connections = [["Torque.torque_x", "Attitude.external_torque_x"], …]`` added and
+  ``disconnect = [[source, target], …]`` removed from the preset's connections;
+- ``parameters = {Torque = {torque_x = 1e3}}``: FMU parameter values by instance, over what
+  the component's entry makes of the scenario's keys;
+- ``order``: every instance name, the order of initialisation and of Gauss-Seidel. Without
+  it, added components come after the Environment and before the Attitude and the
+  Structure (so that a source or a model reading the attitude steps before the core, as in
+  the monolithic solve).
+
+``describe`` checks all of it against the components' port tables (units, causality, types,
+one source per input) and raises ScenarioError naming the key and the value; connections of
+an FMU we do not know are checked against its model description when the FMUs load.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from components.ports import shown
+from orchestrator.safety import archive, caps
+from orchestrator.scenario import registry
+from orchestrator.scenario.keys import ScenarioError, substep_complaint
+from orchestrator.scenario.registry import ComponentEntry
+from orchestrator.master.system import Connection, System, SystemStructureError, split_endpoint
+
+
+@dataclass(frozen=True)
+class Element:
+    """One component of a system: a registered ``entry``, or only an FMU file (``entry``
+    None); ``fmu`` an FMU file to run instead of building the entry's."""
+
+    name: str
+    entry: ComponentEntry | None
+    fmu: Path | None
+    parameters: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class SystemDescription:
+    """The elements in the order of initialisation, and the connections."""
+
+    elements: dict[str, Element]
+    connections: tuple[Connection, ...]
+
+    @property
+    def parameters(self) -> dict[str, dict[str, Any]]:
+        return {name: dict(e.parameters) for name, e in self.elements.items()}
+
+
+def describe(scenario) -> SystemDescription:
+    """The system of a simulate ``scenario``; ScenarioError naming what is wrong."""
+    v, where = scenario.values, f"{scenario.path}: "
+    preset, preset_connections = registry.SYSTEMS[v.get("system.preset", "paper")]
+    kinds: dict[str, ComponentEntry | Path] = {name: registry.entry(name) for name in preset}
+    given = v.get("system.components") or {}
+    complaint = caps.components_complaint(len(kinds.keys() | given.keys()))
+    if complaint:                              # before an FMU file is opened
+        raise ScenarioError(f"{where}system.components: {complaint}")
+    added = []
+    for name, kind in given.items():
+        if not (isinstance(name, str) and name.isidentifier()):
+            raise ScenarioError(f"{where}system.components: instance name {shown(name)}: expected "
+                                "an identifier")
+        if name not in kinds:
+            added.append(name)
+        kinds[name] = _kind(kind, f"{where}system.components.{name}")
+    order = _order(v.get("system.order"), list(preset), added, where)
+    elements = {}
+    for name in order:
+        kind = kinds[name]
+        entry = kind if isinstance(kind, ComponentEntry) else None
+        fmu = None if entry else kind
+        if entry and name in _fmu_keys() and v.get(_fmu_keys()[name]):
+            fmu = Path(v[_fmu_keys()[name]])
+        values = entry.parameters(scenario) if entry else {}
+        elements[name] = Element(name, entry, fmu, values)
+    elements = _with_parameters(elements, v.get("system.parameters") or {}, where)
+    for name, element in elements.items():       # a sub-step set in system.parameters
+        substep = element.parameters.get("max_substep")
+        complaint = substep is not None and substep_complaint(substep, v["simulation.step"])
+        if complaint:
+            raise ScenarioError(f"{where}system.parameters.{name}.max_substep = "
+                                f"{shown(substep)} s: {complaint}")
+    _check_constructible(elements, where)
+    connections = _connections(v, preset_connections, where)
+    description = SystemDescription(elements, tuple(connections))
+    check(description, where)
+    return description
+
+
+def _check_constructible(elements: dict[str, Element], where: str) -> None:
+    """Each registered component constructed with its parameters, as its slave will be: a
+    rule between several parameters (its constructor's ValueError, e.g. two optical fractions
+    summing to more than 1) is bad input here, naming the scenario keys of the parameters."""
+    for element in elements.values():
+        if element.entry is None:
+            continue
+        try:
+            element.entry.component(**element.parameters)
+        except ValueError as exc:
+            text = str(exc)
+            for key, spec in element.entry.keys.items():
+                if spec.param:
+                    text = re.sub(rf"(?<![\w.]){re.escape(spec.param)}\b", key, text)
+            raise ScenarioError(f"{where}{text}") from None
+
+
+def _fmu_keys() -> dict[str, str]:
+    from orchestrator.scenario.file import FMU_KEYS
+    return FMU_KEYS
+
+
+def _kind(kind: Any, where: str) -> ComponentEntry | Path:
+    """A registered entry, or the path of an FMU file."""
+    if not isinstance(kind, str):
+        raise ScenarioError(f"{where} = {shown(kind)}: expected a component name or an .fmu file")
+    if kind.endswith(".fmu"):
+        return fmu_file(kind, where)
+    try:
+        return registry.entry(kind)
+    except KeyError as exc:
+        raise ScenarioError(f"{where} = {shown(kind)}: {exc.args[0]}") from None
+
+
+def fmu_file(path: str, where: str) -> Path:
+    """The FMU file ``path`` that a key (``where``) names, checked from its zip headers
+    (``archive.check_fmu``: limits, names, a modelDescription.xml) before anything is built
+    or extracted; ScenarioError otherwise."""
+    if not Path(path).is_file():
+        raise ScenarioError(f"{where} = {shown(path)}: no such FMU file")
+    try:
+        archive.check_fmu(Path(path))
+    except archive.ArchiveError as exc:
+        raise ScenarioError(f"{where} = {shown(path)}: {exc}") from None
+    return Path(path)
+
+
+def _order(given: Any, defaults: list[str], added: list[str], where: str) -> list[str]:
+    everyone = defaults[:1] + added + defaults[1:]
+    if given is None:
+        return everyone
+    if not (isinstance(given, list) and sorted(map(str, given)) == sorted(everyone)
+            and len(set(given)) == len(given)):
+        raise ScenarioError(f"{where}system.order = {shown(given)}: expected every instance once: "
+                            f"{', '.join(everyone)}")
+    return list(given)
+
+
+def _with_parameters(elements: dict[str, Element], given: dict, where: str
+                     ) -> dict[str, Element]:
+    out = dict(elements)
+    for name, values in given.items():
+        key = f"{where}system.parameters.{name}"
+        if name not in elements:
+            raise ScenarioError(f"{key}: no component {shown(name)} in the system "
+                                f"({', '.join(elements)})")
+        if not isinstance(values, dict):
+            raise ScenarioError(f"{key} = {shown(values)}: expected a table {{parameter: value}}")
+        element, checked = elements[name], dict(values)
+        if element.entry is not None:
+            ports = {p.name: p for p in element.entry.component.PORTS}
+            for parameter, value in values.items():
+                port = ports.get(parameter)
+                if port is None or port.causality != "parameter":
+                    raise ScenarioError(f"{key}.{parameter} = {shown(value)}: "
+                                        f"{element.entry.name} has no parameter {shown(parameter)}")
+                try:
+                    checked[parameter] = port.coerce(value)
+                except ValueError as exc:
+                    raise ScenarioError(f"{key}.{parameter}: {exc}") from None
+        out[name] = Element(name, element.entry, element.fmu, {**element.parameters, **checked})
+    return out
+
+
+def _pairs(value: Any, key: str) -> list[Connection]:
+    if not isinstance(value, list):
+        raise ScenarioError(f"{key} = {shown(value)}: expected an array of [source, target] pairs")
+    out = []
+    for i, pair in enumerate(value):
+        if not (isinstance(pair, list) and len(pair) == 2
+                and all(isinstance(x, str) for x in pair)):
+            raise ScenarioError(f"{key}[{i}] = {shown(pair)}: expected [\"A.output\", \"B.input\"]")
+        try:
+            for endpoint in pair:
+                split_endpoint(endpoint)
+        except SystemStructureError as exc:
+            raise ScenarioError(f"{key}[{i}] = {shown(pair)}: {exc}") from None
+        out.append(Connection(*pair))
+    return out
+
+
+def _connections(v: dict, preset: tuple[Connection, ...], where: str) -> list[Connection]:
+    connections = list(preset)
+    for i, c in enumerate(_pairs(v.get("system.disconnect", []), f"{where}system.disconnect")):
+        if c not in connections:
+            raise ScenarioError(f"{where}system.disconnect[{i}] = {shown([c.source, c.target])}: "
+                                "not a connection of the preset system")
+        connections.remove(c)
+    return connections + _pairs(v.get("system.connections", []), f"{where}system.connections")
+
+
+def check(description: SystemDescription, where: str = "") -> None:
+    """The connections between registered components checked against their port tables
+    (``System.check``); those of a foreign FMU wait for its model description."""
+    from orchestrator.master.slaves import InProcessSlave
+
+    known = {name: InProcessSlave(e.entry.component, name)
+             for name, e in description.elements.items() if e.entry is not None}
+    ours = [c for c in description.connections
+            if c.source_slave in known and c.target_slave in known]
+    for c in description.connections:
+        for end in (c.source_slave, c.target_slave):
+            if end not in description.elements:
+                raise ScenarioError(f"{where}connection {shown(c.source)} -> {shown(c.target)}: "
+                                    f"no component {shown(end)} in the system "
+                                    f"({', '.join(description.elements)})")
+    try:
+        System(known, ours).check()
+    except SystemStructureError as exc:
+        raise ScenarioError(f"{where}[system]: {exc}") from None

@@ -26,7 +26,8 @@ from components.structure.model import Structure
 from orchestrator.report.reproduce import PAPER_SCENARIOS
 from orchestrator.scenario.file import load
 from orchestrator.scenario.structure import describe
-from orchestrator.run.simulate import simulate, summary
+from orchestrator.results.records import simulation_summary
+from orchestrator.run.plan import from_scenario
 from orchestrator.scenario.registry import DEFAULT_CONNECTIONS as CONNECTIONS
 
 SCENARIO = PAPER_SCENARIOS / "fig19b_dynamics_leo_thermal.toml"
@@ -35,10 +36,11 @@ SCENARIO = PAPER_SCENARIOS / "fig19b_dynamics_leo_thermal.toml"
 def measure(orbits: float, solver: str, algorithm: str = "strong") -> dict:
     scenario = load(SCENARIO, [f"simulation.orbits={orbits}", f"simulation.solver={solver}",
                                f"simulation.algorithm={algorithm}"])
-    started = time.process_time()
-    result = simulate(scenario, progress=False)
-    wall = time.process_time() - started
-    s = summary(scenario, result)
+    with from_scenario(scenario) as plan:
+        started = time.process_time()
+        result = plan.simulate(progress=False)
+        wall = time.process_time() - started
+    s = simulation_summary(result)
     changes = int((abs(result.records["Structure.slack_count"][1:]
                        - result.records["Structure.slack_count"][:-1]) > 0).sum())
     label = algorithm if solver == "cosim" else ""
@@ -91,9 +93,8 @@ def fmi_round_trip_us(repeats: int = 5000) -> float:
     """Best-of-5 time [µs] of one fmi2GetReal of one output of the Environment FMU (our
     facade behind pythonfmu's C wrapper, called through ctypes as the master does): the
     transport floor of one FMI call."""
-    from orchestrator.run.simulate import system
-
-    slave = system(load(SCENARIO, []), "cosim").slaves["Environment"]
+    plan = from_scenario(load(SCENARIO, []))
+    slave = plan.system.slaves["Environment"]
     try:
         slave.initialize(0.0)
         slave.get_outputs(("orbit_rate",))
@@ -104,7 +105,7 @@ def fmi_round_trip_us(repeats: int = 5000) -> float:
                 slave.get_outputs(("orbit_rate",))
             best = min(best, (time.perf_counter() - started) / repeats)
     finally:
-        slave.terminate()
+        plan.close()
     return best * 1e6
 
 
@@ -137,8 +138,9 @@ def reference_solve_us(repeats: int = 2000) -> float:
 if __name__ == "__main__":
     orbits = float(sys.argv[1]) if len(sys.argv) > 1 else 10.0
     for solver in ("monolithic", "cosim"):      # compile the kernels and build the FMUs first
-        simulate(load(SCENARIO, ["simulation.orbits=0.01", f"simulation.solver={solver}"]),
-                 progress=False)
+        with from_scenario(load(SCENARIO, ["simulation.orbits=0.01",
+                                           f"simulation.solver={solver}"])) as plan:
+            plan.simulate(progress=False)
     print(f"machine reference: one band solve {reference_solve_us():.1f} µs (quiet: ~30 µs)")
     print(f"{orbits} LEO orbits, Fig. 16 δT, step 5 s")
     mono = measure(orbits, "monolithic")

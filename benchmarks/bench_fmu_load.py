@@ -22,7 +22,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from orchestrator.scenario.registry import build_fmus  # noqa: E402
+from orchestrator.run.fmus import build_fmus  # noqa: E402
 
 TARGET_S = 5.0
 # the child drops the repository and the editable finder from its path (as a foreign host)

@@ -24,7 +24,7 @@ from fmpy.fmi2 import FMU2Slave
 from components.attitude.model import Attitude
 from components.environment.model import Environment
 from components.structure.model import Structure
-from orchestrator.scenario.registry import build_fmus
+from orchestrator.run.fmus import build_fmus
 
 H = 5.0     # communication step [s]
 COMPONENTS = {"Environment": Environment, "Attitude": Attitude, "Structure": Structure}

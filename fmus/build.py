@@ -6,7 +6,7 @@ folders as project files so that it is self-contained; then the archive is finis
 ``fmus.package`` (model description patched, our linux64 binary compiled in front of
 pythonfmu's, runtime data). An FMU newer than every source file is not rebuilt. Which FMUs
 exist, and from which scripts, is the component registry's to say
-(``orchestrator.scenario.registry.build_fmus``, ``ssps fmus build``).
+(``orchestrator.run.fmus.build_fmus``, ``ssps fmus build``).
 """
 from __future__ import annotations
 

@@ -1,10 +1,12 @@
-"""The ``ssps`` command: ``ssps run SCENARIO.toml``, ``ssps reproduce``, ``ssps fmus build``.
+"""The ``ssps`` command — ``ssps run``, ``ssps reproduce``, ``ssps export-ssp``, ``ssps fmus
+build`` — and the only place where an outcome becomes an exit status.
 
-Exit status: 0 success; 2 bad input (message on stderr, nothing written): a bad key or value,
-a number out of its range or beyond the machine's caps, a bad profile file, SSP archive or
-FMU, an unwritable results folder or one in use by another run; 1 a failure during the run
-(message on stderr; ``summary.json`` records it, ``complete: false``); 130 a run stopped by
-Ctrl-C or SIGTERM (what was computed is kept, ``complete: false``).
+Exit status: 0 success; 2 bad input (``BadInput``: message on stderr, nothing written): a bad
+key or value, a number out of its range or beyond the machine's caps, a bad profile file, SSP
+archive or FMU, an unwritable results folder or one in use by another run, an unreachable
+scheduler; 1 a failure during the run (message on stderr; ``summary.json`` records it,
+``complete: false``); 130 a run stopped by Ctrl-C or SIGTERM (what was computed is kept,
+``complete: false``).
 """
 from __future__ import annotations
 
@@ -13,9 +15,9 @@ import sys
 import traceback
 from pathlib import Path
 
-from orchestrator.safety.folders import check_writable, claimed
+from orchestrator.safety.errors import BadInput
+from orchestrator.safety.folders import check_writable
 from orchestrator.safety.interrupts import stops_interrupt
-from orchestrator.scenario.file import ScenarioError, load
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 DEFAULT_RESULTS = Path("results")
@@ -28,7 +30,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with stops_interrupt():
             return args.command(args)
-    except ScenarioError as exc:
+    except BadInput as exc:
         print(f"ssps: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
@@ -37,37 +39,53 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    if args.scenario.suffix.lower() == ".ssp":      # an SSP archive (orchestrator.ssp.archive)
-        from orchestrator.ssp.archive import run_command
-
-        return run_command(args.scenario, args.out, args.set)
-    scenario = load(args.scenario, args.set)
-    out = args.out or DEFAULT_RESULTS / scenario.name
-    check_writable(out)                             # before any work
-    # Imported after validation: bad input is reported without loading the solvers.
+    """``ssps run FILE``: a scenario file or an SSP archive, as one run plan, into its folder.
+    Bad input is found before anything is written: the folder is checked before any work,
+    the system is loaded (each FMU once) before the folder is claimed."""
+    # Imported after the arguments: bad input is reported without loading the solvers.
     from orchestrator.engine.cluster import engine_for
-    from orchestrator.run.folder import execute
-    from orchestrator.run.simulate import preflight
+    from orchestrator.run.folder import run_into
 
-    preflight(scenario)
-    engine = engine_for(scenario, args.scheduler)   # an unreachable scheduler: exit 2 here
-    try:
-        with claimed(out), engine:                  # a folder in use by another run: exit 2
-            summary = execute(scenario, out)
-    except ScenarioError:                           # bad input, reported by main
-        raise
-    except Exception:
-        traceback.print_exc()
-        return EXIT_FAILED
+    plan, out = _plan(args.scenario, args.set, args.out)
+    with plan:
+        engine = engine_for(plan.kind == "sweep", args.scheduler)  # unreachable: exit 2
+        try:
+            with engine:
+                summary = run_into(plan, out)                # a busy folder: exit 2
+        except BadInput:
+            raise
+        except Exception:
+            traceback.print_exc()
+            return EXIT_FAILED
+    return _status(plan.name, summary, out)
+
+
+def _plan(path: Path, overrides: list[str], out: Path | None):
+    """(the run plan of the scenario file or SSP archive ``path``, its results folder)."""
+    if path.suffix.lower() == ".ssp":
+        from orchestrator.ssp.load import load_archive
+
+        out = out or DEFAULT_RESULTS / path.stem
+        check_writable(out)
+        return load_archive(path, overrides), out
+    from orchestrator.run.plan import from_scenario
+    from orchestrator.scenario.file import load
+
+    scenario = load(path, overrides)
+    out = out or DEFAULT_RESULTS / scenario.name
+    check_writable(out)
+    return from_scenario(scenario), out
+
+
+def _status(name: str, summary: dict, out: Path) -> int:
+    """The exit status of a run that wrote ``summary``, said on stderr."""
     if "error" in summary:
-        print(f"ssps: {scenario.name}: {summary['error']}", file=sys.stderr)
+        print(f"ssps: {name}: {summary['error']}", file=sys.stderr)
         return EXIT_FAILED
-    if False in (summary.get("simulate", {}).get("complete"),
-                 summary.get("sweep", {}).get("complete")):
-        print(f"ssps: {scenario.name}: interrupted; what was computed is in {out}",
-              file=sys.stderr)
+    if not summary["complete"]:
+        print(f"ssps: {name}: interrupted; what was computed is in {out}", file=sys.stderr)
         return EXIT_INTERRUPTED
-    print(f"ssps: {scenario.name}: results in {out}")
+    print(f"ssps: {name}: results in {out}")
     return EXIT_OK
 
 
@@ -79,13 +97,23 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _export_ssp(args: argparse.Namespace) -> int:
-    from orchestrator.ssp.archive import export_command
+    """``ssps export-ssp``: says first where our FMUs are built or reused
+    (``simulation.fmu_dir``, relative to the current folder), since a first export builds
+    them there."""
+    from orchestrator.scenario.file import load
+    from orchestrator.ssp.export import export
 
-    return export_command(args.scenario, args.out, args.set)
+    scenario = load(args.scenario, args.set)
+    fmu_dir = scenario.values.get("simulation.fmu_dir")
+    if scenario.kind == "simulate" and fmu_dir:
+        print(f"ssps: our FMUs are built (when missing or older than the sources) or reused "
+              f"in {Path(fmu_dir).resolve()} (simulation.fmu_dir)")
+    print(f"ssps: wrote {export(scenario, args.out)}")
+    return EXIT_OK
 
 
 def _fmus_build(args: argparse.Namespace) -> int:
-    from orchestrator.scenario.registry import build_fmus
+    from orchestrator.run.fmus import build_fmus
 
     for name, path in build_fmus(args.out or Path("fmus") / "dist").items():
         print(f"{name}: {path}")
@@ -101,10 +129,12 @@ def _folder(text: str) -> Path:
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="ssps", description="Planar space structure on "
-                                     "multi-tethers (Ishimura & Higuchi 2007): statics and modes.")
+    parser = argparse.ArgumentParser(
+        prog="ssps", description="Co-simulation of a large planar space structure suspended "
+        "by multi-tethers (Ishimura & Higuchi 2007): statics, modes, sweeps and the dynamics "
+        "through FMI 2.0 FMUs.")
     commands = parser.add_subparsers(required=True, metavar="COMMAND")
-    run = commands.add_parser("run", help="run one scenario file")
+    run = commands.add_parser("run", help="run one scenario file or SSP archive")
     run.add_argument("scenario", type=Path, help="scenario TOML file or SSP archive (.ssp)")
     run.add_argument("--out", type=_folder,
                      help="results folder (default results/<scenario name>)")
@@ -114,8 +144,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="a sweep's points on the Dask scheduler at ADDRESS (tcp://host:port); "
                      "default: an embedded 2-worker LocalCluster; 'none': serially")
     run.set_defaults(command=_run)
-    reproduce = commands.add_parser("reproduce", help="run every paper scenario and write "
-                                    "report.md against the published numbers")
+    reproduce = commands.add_parser("reproduce", help="run every paper and Sun scenario and "
+                                    "write report.md against the published numbers")
     reproduce.add_argument("--out", type=_folder, help="folder (default results/reproduce)")
     reproduce.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                            help="override a key in every scenario that has it, e.g. "
@@ -123,9 +153,8 @@ def _parser() -> argparse.ArgumentParser:
     reproduce.set_defaults(command=_reproduce)
     fmus = commands.add_parser("fmus", help="FMI 2.0 co-simulation FMUs of the components")
     fmus_commands = fmus.add_subparsers(required=True, metavar="ACTION")
-    build = fmus_commands.add_parser("build", help="build Structure, Environment, Attitude and "
-                                     "AttitudeQuaternion .fmu (skipped when newer than the "
-                                     "sources)")
+    build = fmus_commands.add_parser("build", help="build the FMU of every registered "
+                                     "component (skipped when newer than its sources)")
     build.add_argument("--out", type=_folder, help="folder (default fmus/dist)")
     build.set_defaults(command=_fmus_build)
     export = commands.add_parser("export-ssp", help="write a simulate scenario as an SSP 1.0 "

@@ -6,7 +6,6 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 LAYERS = ("components", "fmus", "orchestrator")      # each may import only those before it
@@ -85,23 +84,29 @@ def test_layers_import_only_the_layers_below():
     assert not bad, "; ".join(bad)
 
 
-def test_no_import_cycle_between_packages():
-    graph = package_graph()
+def circle(graph: dict[str, set[str]]) -> list[str] | None:
+    """A path of ``graph`` that returns to its start (depth first), or None."""
     state: dict[str, int] = {}        # 1 on the current path, 2 done
 
-    def visit(node: str, path: list[str]) -> None:
+    def visit(node: str, path: list[str]) -> list[str] | None:
         state[node] = 1
         for target in sorted(graph.get(node, ())):
             if state.get(target) == 1:
-                cycle = path[path.index(target):] + [target] if target in path else [node, target]
-                pytest.fail("import cycle: " + " -> ".join(cycle))
-            if target not in state:
-                visit(target, path + [target])
+                return path[path.index(target):] + [target]
+            if target not in state and (found := visit(target, path + [target])):
+                return found
         state[node] = 2
+        return None
 
     for node in sorted(graph):
-        if node not in state:
-            visit(node, [node])
+        if node not in state and (found := visit(node, [node])):
+            return found
+    return None
+
+
+def test_no_import_cycle_between_packages():
+    found = circle(package_graph())
+    assert found is None, "import cycle: " + " -> ".join(found or [])
 
 
 def test_the_walk_sees_the_packages():
@@ -113,3 +118,51 @@ def test_the_walk_sees_the_packages():
         assert package in graph, package
     assert "components" in graph["components.structure"]
     assert {"components.structure", "components.attitude"} <= graph["components.coupled"]
+
+
+# the orchestrator's layers, bottom to top: each imports only itself and the layers before it
+ORCHESTRATOR_LAYERS = ("safety", "master", "scenario", "engine", "results", "run", "ssp",
+                       "report", "cli")
+
+
+def orchestrator_graph() -> dict[str, set[str]]:
+    """{module: the orchestrator modules it imports}, every import counted — at the top, in a
+    function or under TYPE_CHECKING — so that a deferred import cannot hide a circle."""
+    known = modules()
+    graph = {}
+    for name, path in known.items():
+        if name.startswith("orchestrator."):
+            graph[name] = {m for m in imported(name, path)
+                           if m in known and m.startswith("orchestrator.") and m != name}
+    return graph
+
+
+def layer_of(module: str) -> str:
+    return module.split(".")[1]
+
+
+def test_orchestrator_modules_import_no_circle():
+    """No module of orchestrator/ reaches itself through imports, deferred ones included."""
+    found = circle(orchestrator_graph())
+    assert found is None, "import circle: " + " -> ".join(found or [])
+
+
+def test_orchestrator_layers_import_only_the_layers_below():
+    """safety (bad input, archives, files, folders, signals, caps) < master (slaves, system,
+    algorithms, execution, observers) < scenario (keys, schema, registry, system structure)
+    < engine (Dask, progress) < results (records, files, figures) < run (plan, folder
+    protocol) < ssp < report < cli: a module imports only its own layer and those below."""
+    graph = orchestrator_graph()
+    bad = [f"{source} imports {target}" for source, targets in graph.items()
+           for target in sorted(targets)
+           if ORCHESTRATOR_LAYERS.index(layer_of(target)) >
+           ORCHESTRATOR_LAYERS.index(layer_of(source))]
+    assert not bad, "; ".join(bad)
+
+
+def test_every_orchestrator_module_is_in_a_layer():
+    """The walk sees the layers: every module of orchestrator/ (but its package file) lies in
+    one of them, and each layer has modules."""
+    graph = orchestrator_graph()
+    assert {layer_of(m) for m in graph if m != "orchestrator"} == set(ORCHESTRATOR_LAYERS)
+    assert graph["orchestrator.cli"], "the command imports the layers it runs"

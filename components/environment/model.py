@@ -6,7 +6,7 @@ import math
 from ..orbit import DEFAULT_ALTITUDE, EARTH_RADIUS, EARTH_SPHERE_OF_INFLUENCE, CircularOrbit
 from ..ports import Port, PortedComponent, Range, pick
 from ..sun import SHADOW_MODELS, SunGeometry, shadow_factor
-from .thermal import thermal_profile
+from .delta_T_profile import thermal_profile
 
 _BUILT_IN_PROFILES = ("constant", "paper")
 # δT across the panel [K]: at most 1000 K either way (the aluminium skins melt at 933 K); the

@@ -113,6 +113,10 @@ def port_table(nx: int = 15, ny: int = 14) -> tuple[Port, ...]:
                                                     ("_rate", "rad/s", "rate"),
                                                     ("_acceleration", "rad/s2", "acceleration"))),
     ]
+    ports += [Port(f"x_node[{i}]", "output", "m", f"x of the tether nodes ({i}, j), from the "
+                   "panel's centre", 0.0) for i in range(nx + 1)]
+    ports += [Port(f"y_node[{j}]", "output", "m", f"y of the tether nodes (i, {j}), from the "
+                   "panel's centre", 0.0) for j in range(ny + 1)]
     for i in range(nx + 1):
         for j in range(ny + 1):
             ports.append(Port(f"w[{i},{j}]", "output", "m",
@@ -150,6 +154,7 @@ class Structure(PortedComponent):
         self.unsettled = 0
         self.dissipated = self.load_work = 0.0      # [J] since t0 (``energy_increments``)
         self._outputs_of: tuple | None = None       # (state, inputs, flat outputs) last computed
+        self._nodes: dict[str, float] | None = None
 
     def _static_attrs(self) -> set[str]:
         return super()._static_attrs() | {"params", "dynamics", "max_substep", "static_key",
@@ -157,7 +162,8 @@ class Structure(PortedComponent):
                                           "radiation_model"}
 
     def _cache_attrs(self) -> set[str]:
-        return {"_outputs_of"}          # keyed by the state object, which set_state replaces
+        return {"_outputs_of",          # keyed by the state object, which set_state replaces
+                "_nodes"}               # of the parameters only
 
     def _angles(self, inputs: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(θ [rad], θ̇ [rad/s], θ̈ [rad/s²]) of ``inputs``."""
@@ -329,15 +335,25 @@ class Structure(PortedComponent):
                                                            radiation.torque)).tolist()))
         else:
             extra |= dict.fromkeys(_RADIATION, 0.0)
+        nodes = self._node_outputs()
         if names is None:
-            out = dict(zip(self._output_names(shape), values)) | extra
+            out = dict(zip(self._output_names(shape), values)) | extra | nodes
         else:                   # a few of 486: no dictionary of them all
             index = self._output_index(shape)
-            out = {name: extra[name] if name in extra else values[index[name]]
-                   for name in names}
+            out = {name: extra[name] if name in extra else
+                   nodes[name] if name in nodes else values[index[name]] for name in names}
         if "slack_count" in out:
             out["slack_count"] = int(out["slack_count"])
         return out
+
+    def _node_outputs(self) -> dict[str, float]:
+        """``x_node[i]``, ``y_node[j]`` [m]: where the fields ``w[i,j]``, ``tension[i,j]``
+        are, from the panel's centre (constant over a run)."""
+        if self._nodes is None:
+            x, y = self.dynamics.model.params.node_coordinates()
+            self._nodes = ({f"x_node[{i}]": float(v) for i, v in enumerate(x)}
+                           | {f"y_node[{j}]": float(v) for j, v in enumerate(y)})
+        return self._nodes
 
     def _flat_outputs(self) -> list[float]:
         """``PanelDynamics.outputs`` of the current state and inputs, computed once for them

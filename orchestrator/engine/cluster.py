@@ -18,15 +18,14 @@ import contextlib
 import logging
 import shutil
 import signal
-import sys
 import tempfile
 import threading
-import time
 from contextvars import ContextVar
 from typing import Any, Callable, Sequence
 
+from orchestrator.engine.progress import PointsProgress
+from orchestrator.safety.errors import BadInput
 from orchestrator.safety.interrupts import ctrl_c
-from orchestrator.scenario.file import Scenario, ScenarioError
 
 SERIAL = "none"                # --scheduler none: run the points in this process, in order
 CONNECT_TIMEOUT_s = 5.0        # to reach a scheduler and find a worker there [s]
@@ -66,7 +65,7 @@ class Engine:
         """Release what the engine holds (nothing, serially)."""
 
     def map(self, fn: Callable, args: Sequence[tuple],
-            progress: "PointsProgress") -> list[Outcome]:
+            progress: PointsProgress) -> list[Outcome]:
         """``fn(*a)`` for each ``a`` of ``args``, in order; exceptions become outcomes, and
         Ctrl-C makes every point not yet finished an ``INTERRUPTED`` one."""
         outcomes: list[Outcome] = []
@@ -145,7 +144,7 @@ class DaskEngine(Engine):
         self.client = self.cluster = self.scratch = None
 
     def map(self, fn: Callable, args: Sequence[tuple],
-            progress: "PointsProgress") -> list[Outcome]:
+            progress: PointsProgress) -> list[Outcome]:
         from distributed import as_completed
 
         # pure=False: a point is computed again on every run, never taken from a cache
@@ -166,13 +165,14 @@ class DaskEngine(Engine):
         return outcomes
 
 
-def engine_for(scenario: Scenario, scheduler: str | None) -> Engine:
-    """The engine of an ``ssps run`` (a serial one for what is not a sweep).
+def engine_for(parallel: bool, scheduler: str | None) -> Engine:
+    """The engine of an ``ssps run`` whose points may run in ``parallel`` (a serial one
+    otherwise).
 
     ``scheduler``: None for an embedded LocalCluster, ``"none"`` for serial, or a scheduler
-    address (``tcp://host:port``), reached now: ScenarioError if it cannot be.
+    address (``tcp://host:port``), reached now: BadInput if it cannot be.
     """
-    if scenario.kind != "sweep" or scheduler == SERIAL:
+    if not parallel or scheduler == SERIAL:
         return Engine()
     return DaskEngine(scheduler)
 
@@ -211,37 +211,12 @@ def _connect(address: str, timeout: float):
     try:
         client = Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError, ValueError, TypeError) as exc:
-        raise ScenarioError(f"--scheduler {address}: no Dask scheduler reachable within "
-                            f"{timeout:g} s ({exc})") from None
+        raise BadInput(f"--scheduler {address}: no Dask scheduler reachable within "
+                       f"{timeout:g} s ({exc})") from None
     try:
         client.wait_for_workers(1, timeout=timeout)
     except (OSError, TimeoutError) as exc:
         client.close()
-        raise ScenarioError(f"--scheduler {address}: the scheduler has no workers "
-                            f"({exc})") from None
+        raise BadInput(f"--scheduler {address}: the scheduler has no workers "
+                       f"({exc})") from None
     return client
-
-
-class PointsProgress:
-    """One line on stderr: points done of the total, failed ones, time left; every 0.5 s."""
-
-    def __init__(self, label: str, total: int, stream=None, every: float = 0.5):
-        self.label, self.total, self.every = label, total, every
-        self.stream = stream if stream is not None else sys.stderr
-        self.started, self.drawn = time.perf_counter(), 0.0
-
-    def update(self, done: int, failed: int) -> None:
-        now = time.perf_counter()
-        if now - self.drawn < self.every and done < self.total:
-            return
-        self.drawn = now
-        left = (now - self.started) / done * (self.total - done) if done else float("inf")
-        width = 30
-        filled = int(width * done / max(self.total, 1))
-        self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] "
-                          f"{done}/{self.total} points, {failed} failed, {left:5.0f} s left")
-        self.stream.flush()
-
-    def close(self) -> None:
-        self.stream.write("\n")
-        self.stream.flush()

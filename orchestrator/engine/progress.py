@@ -1,9 +1,11 @@
-"""A one-line progress bar on stderr: orbits (or seconds) done, steps per second, time left.
+"""One-line progress bars on stderr: a run's (orbits or seconds done, steps per second, time
+left) and a sweep's or an ensemble's (points done of the total, failed ones, time left).
 
-The rate is measured over a recent window, not from the start: the first steps of a run
-include compiling the kernels, and a rate from the start would promise hours at first. The
-window opens at the first step done, so until a second is drawn the rate and the time left
-are shown as unknown ("--") rather than guessed from the first step.
+Both rates are measured over a recent window, not from the start (``RecentRate``): the first
+steps of a run include compiling the kernels, and a sweep's first points the cluster's
+start-up; a rate from the start would promise hours at first. The window opens at the first
+step (or point) done, so until a second is drawn the rate and the time left are shown as
+unknown ("--") rather than guessed from the first one.
 """
 from __future__ import annotations
 
@@ -11,30 +13,66 @@ import collections
 import sys
 import time
 
-WINDOW_s = 10.0       # the rate is that of the last ~10 s of steps
+WINDOW_s = 10.0           # a run's rate is that of its last ~10 s of steps
+POINTS_WINDOW_s = 300.0   # a sweep's, of its last ~5 min of points (each takes seconds)
+WIDTH = 30                # characters of the bar
 
 
-class Progress:
-    """Call ``update(steps_done, total_steps, t)`` after each step; ``close()`` at the end.
+class RecentRate:
+    """Items per second over the last ``window`` seconds [1/s], from two marks on."""
 
-    ``period`` [s] is the orbital period (for "orbits done"; None: simulated seconds);
-    redraws at most every ``every`` seconds.
-    """
-
-    def __init__(self, label: str, period: float | None, stream=None, every: float = 0.5):
-        self.label, self.period = label, period
-        self.stream = stream if stream is not None else sys.stderr
-        self.every, self.drawn = every, 0.0
+    def __init__(self, window: float):
+        self.window = window
         self._marks: collections.deque = collections.deque()
 
-    def rate(self, now: float, done: int) -> float | None:
-        """Steps per second over the recent window [1/s]; None before two marks."""
+    def __call__(self, now: float, done: int) -> float | None:
+        """The rate with the mark (``now`` [s], ``done``); None before two marks."""
         marks = self._marks
         marks.append((now, done))
-        while len(marks) > 2 and now - marks[1][0] > WINDOW_s:
+        while len(marks) > 2 and now - marks[1][0] > self.window:
             marks.popleft()
         then, before = marks[0]
         return (done - before) / max(now - then, 1e-9) if len(marks) > 1 else None
+
+
+def _left(rate: float | None, remaining: int) -> str:
+    """The time left [s] at ``rate``, or '--' when it is not known yet."""
+    if rate is None:
+        return f"{'--':>5}"
+    return f"{remaining / rate:5.0f}" if rate > 0 else f"{'inf':>5}"
+
+
+def _bar(done: int, total: int) -> str:
+    filled = int(WIDTH * done / max(total, 1))
+    return f"[{'#' * filled}{'.' * (WIDTH - filled)}]"
+
+
+class _Line:
+    """One line on ``stream`` (stderr) of the items done, redrawn at most every ``every``
+    seconds, with their rate over the last ``window`` seconds; ``close()`` ends it."""
+
+    def __init__(self, label: str, window: float, stream=None, every: float = 0.5):
+        self.label, self.every, self.drawn = label, every, 0.0
+        self.stream = stream if stream is not None else sys.stderr
+        self.rate = RecentRate(window)
+
+    def draw(self, text: str) -> None:
+        self.stream.write(f"\r{self.label} {text}")
+        self.stream.flush()
+
+    def close(self) -> None:
+        self.stream.write("\n")
+        self.stream.flush()
+
+
+class Progress(_Line):
+    """A run's bar: call ``update(steps_done, total_steps, t)`` after each step; ``close()``
+    at the end. ``period`` [s] is the orbital period (for "orbits done"; None: simulated
+    seconds)."""
+
+    def __init__(self, label: str, period: float | None, stream=None, every: float = 0.5):
+        super().__init__(label, WINDOW_s, stream, every)
+        self.period = period
 
     def update(self, done: int, total: int, t: float) -> None:
         now = time.perf_counter()
@@ -42,18 +80,24 @@ class Progress:
             return
         self.drawn = now
         rate = self.rate(now, done)
-        if rate is None:
-            speed, left = f"{'--':>6}", f"{'--':>5}"
-        else:
-            speed = f"{rate:6.1f}"
-            left = f"{(total - done) / rate:5.0f}" if rate > 0 else f"{'inf':>5}"
-        width = 30
-        filled = int(width * done / max(total, 1))
+        speed = f"{'--':>6}" if rate is None else f"{rate:6.1f}"
         where = f"{t / self.period:5.2f} orbits" if self.period else f"{t:9.0f} s"
-        self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] "
-                          f"{where}, {speed} steps/s, {left} s left")
-        self.stream.flush()
+        self.draw(f"{_bar(done, total)} {where}, {speed} steps/s, "
+                  f"{_left(rate, total - done)} s left")
 
-    def close(self) -> None:
-        self.stream.write("\n")
-        self.stream.flush()
+
+class PointsProgress(_Line):
+    """A sweep's bar: points done of the total, failed ones, time left."""
+
+    def __init__(self, label: str, total: int, stream=None, every: float = 0.5):
+        super().__init__(label, POINTS_WINDOW_s, stream, every)
+        self.total = total
+
+    def update(self, done: int, failed: int) -> None:
+        now = time.perf_counter()
+        rate = self.rate(now, done) if done else None
+        if now - self.drawn < self.every and done < self.total:
+            return
+        self.drawn = now
+        self.draw(f"{_bar(done, self.total)} {done}/{self.total} points, {failed} failed, "
+                  f"{_left(rate, self.total - done)} s left")

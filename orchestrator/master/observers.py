@@ -134,7 +134,8 @@ class SumMonitor(Observer):
 
 
 class Fields(Observer):
-    """w [m] and tension [N] at every tether node of one slave, every ``every`` steps.
+    """w [m] and tension [N] at every tether node of one slave, every ``every`` steps, and
+    where the nodes are when the slave says so (outputs ``x_node[i]``, ``y_node[j]`` [m]).
 
     Parameters
     ----------
@@ -144,29 +145,40 @@ class Fields(Observer):
         Nodes along x and y.
     every : int
         Communication steps between the points observed.
+    nodes : bool
+        The slave has the outputs ``x_node[i]`` and ``y_node[j]`` (read once, at t0).
     """
 
-    def __init__(self, slave: str, shape: tuple[int, int], every: int):
+    def __init__(self, slave: str, shape: tuple[int, int], every: int, nodes: bool = False):
         self.slave, self.shape, self.every = slave, tuple(shape), every
         self.names = [f"{q}[{i},{j}]" for q in ("w", "tension")
                       for i in range(shape[0]) for j in range(shape[1])]
-        self.times, self.values = [], []
+        self.node_names = node_names(shape) if nodes else []
+        self.times, self.values, self.nodes = [], [], None
         self._pick = operator.itemgetter(*self.names)
 
     def start(self, system: System) -> list[tuple[str, str]]:
-        return _resolved(system, [f"{self.slave}.{name}" for name in self.names])
+        return _resolved(system, [f"{self.slave}.{name}"
+                                  for name in self.names + self.node_names])
 
     def observe(self, t: float, outputs: dict[str, dict[str, Any]]) -> None:
         self.times.append(t)
         self.values.append(self._pick(outputs[self.slave]))
+        if self.node_names and self.nodes is None:
+            self.nodes = [outputs[self.slave][name] for name in self.node_names]
 
     def arrays(self) -> dict[str, np.ndarray]:
         return {}       # kept apart: they are not one value per recorded time
 
     def fields(self) -> dict[str, np.ndarray]:
-        """{"times" [s], "w" [m] and "tension" [N] (k, i, j)}."""
+        """{"x_nodes", "y_nodes" [m] (when known), "times" [s], "w" [m] and "tension" [N]
+        (k, i, j)}."""
         data = np.array(self.values, float).reshape(len(self.values), 2, *self.shape)
-        return {"times": np.array(self.times), "w": data[:, 0], "tension": data[:, 1]}
+        nodes = {}
+        if self.nodes is not None:
+            nodes = {"x_nodes": np.array(self.nodes[:self.shape[0]]),
+                     "y_nodes": np.array(self.nodes[self.shape[0]:])}
+        return nodes | {"times": np.array(self.times), "w": data[:, 0], "tension": data[:, 1]}
 
 
 _FIELD = re.compile(r"w\[(\d+),(\d+)\]")
@@ -183,6 +195,11 @@ def field_shape(ports) -> tuple[int, int] | None:
     complete = all(f"{q}[{i},{j}]" in ports for q in ("w", "tension")
                    for i in range(shape[0]) for j in range(shape[1]))
     return shape if complete else None
+
+
+def node_names(shape: tuple[int, int]) -> list[str]:
+    """The outputs that place the field nodes: ``x_node[i]``, then ``y_node[j]`` [m]."""
+    return [f"x_node[{i}]" for i in range(shape[0])] + [f"y_node[{j}]" for j in range(shape[1])]
 
 
 class ObserverPlan:

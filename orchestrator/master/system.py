@@ -7,9 +7,10 @@ validates the whole structure before any slave is initialised or stepped.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Mapping
 
 from components.ports import Port
+from orchestrator.safety.errors import BadInput
 
 if TYPE_CHECKING:
     from orchestrator.master.slaves import Slave
@@ -19,7 +20,7 @@ if TYPE_CHECKING:
 _DIMENSIONLESS = ("", "1")
 
 
-class SystemStructureError(ValueError):
+class SystemStructureError(BadInput):
     """The system structure is invalid (unknown endpoint, causality, unit or duplicate source)."""
 
 
@@ -86,48 +87,19 @@ class System:
         self.parameters = {name: dict(values) for name, values in (parameters or {}).items()}
 
     def port(self, endpoint: str) -> Port:
-        """The Port of ``"slave.variable"``; SystemStructureError naming an unknown slave or variable."""
-        slave, variable = split_endpoint(endpoint)
-        if slave not in self.slaves:
-            raise SystemStructureError(f"{endpoint!r}: unknown slave {slave!r} "
-                              f"(slaves: {', '.join(self.slaves)})")
-        ports = self.slaves[slave].ports()
-        if variable not in ports:
-            raise SystemStructureError(f"{endpoint!r}: slave {slave!r} has no variable {variable!r}")
-        return ports[variable]
+        """The Port of ``"slave.variable"``; SystemStructureError naming an unknown slave or
+        variable."""
+        return port_of({name: slave.ports() for name, slave in self.slaves.items()}, endpoint)
 
     def check(self) -> None:
-        """Validate connections and parameters; raise SystemStructureError naming the first problem."""
+        """Validate connections and parameters; raise SystemStructureError naming the first
+        problem."""
         for name, slave in self.slaves.items():
             if slave.name != name:
-                raise SystemStructureError(f"slave registered as {name!r} is named {slave.name!r}")
-        sources: dict[str, str] = {}
-        for c in self.connections:
-            self._check_connection(c)
-            if c.target in sources:
-                raise SystemStructureError(f"input {c.target!r} has two sources: "
-                                  f"{sources[c.target]!r} and {c.source!r}")
-            sources[c.target] = c.source
-        for slave, values in self.parameters.items():
-            for variable in values:
-                endpoint = f"{slave}.{variable}"
-                if self.port(endpoint).causality != "parameter":
-                    raise SystemStructureError(f"{endpoint!r} is not a parameter")
-
-    def _check_connection(self, c: Connection) -> None:
-        source, target = self.port(c.source), self.port(c.target)
-        if source.causality != "output":
-            raise SystemStructureError(f"connection source {c.source!r} is not an output "
-                              f"(causality {source.causality!r})")
-        if target.causality != "input":
-            raise SystemStructureError(f"connection target {c.target!r} is not an input "
-                              f"(causality {target.causality!r})")
-        if not units_match(source.unit, target.unit):
-            raise SystemStructureError(f"unit mismatch: {c.source!r} [{source.unit}] → "
-                              f"{c.target!r} [{target.unit}]")
-        if source.type != target.type:
-            raise SystemStructureError(f"type mismatch: {c.source!r} ({source.type}) → "
-                              f"{c.target!r} ({target.type})")
+                raise SystemStructureError(f"slave registered as {name!r} is named "
+                                           f"{slave.name!r}")
+        check_structure({name: slave.ports() for name, slave in self.slaves.items()},
+                        self.connections, self.parameters)
 
     def apply_parameters(self) -> None:
         """Hand each slave its parameters (before initialisation)."""
@@ -137,3 +109,52 @@ class System:
     def inputs_of(self, slave: str) -> list[Connection]:
         """The connections whose target is an input of ``slave``."""
         return [c for c in self.connections if c.target_slave == slave]
+
+
+def port_of(ports: Mapping[str, Mapping[str, Port]], endpoint: str) -> Port:
+    """The Port of ``"slave.variable"`` among ``ports`` ({slave: {variable: Port}});
+    SystemStructureError naming an unknown slave or variable."""
+    slave, variable = split_endpoint(endpoint)
+    if slave not in ports:
+        raise SystemStructureError(f"{endpoint!r}: unknown slave {slave!r} "
+                                   f"(slaves: {', '.join(ports)})")
+    if variable not in ports[slave]:
+        raise SystemStructureError(f"{endpoint!r}: slave {slave!r} has no variable "
+                                   f"{variable!r}")
+    return ports[slave][variable]
+
+
+def check_structure(ports: Mapping[str, Mapping[str, Port]], connections: list[Connection],
+                    parameters: Mapping[str, Mapping[str, Any]] | None = None) -> None:
+    """The connections and parameters of slaves with ``ports`` ({slave: {variable: Port}}),
+    before anything is loaded or run: each end exists, an output feeds an input of the same
+    unit and type, no input has two sources, each parameter is one; SystemStructureError
+    naming the first problem."""
+    sources: dict[str, str] = {}
+    for c in connections:
+        _check_connection(ports, c)
+        if c.target in sources:
+            raise SystemStructureError(f"input {c.target!r} has two sources: "
+                                       f"{sources[c.target]!r} and {c.source!r}")
+        sources[c.target] = c.source
+    for slave, values in (parameters or {}).items():
+        for variable in values:
+            endpoint = f"{slave}.{variable}"
+            if port_of(ports, endpoint).causality != "parameter":
+                raise SystemStructureError(f"{endpoint!r} is not a parameter")
+
+
+def _check_connection(ports: Mapping[str, Mapping[str, Port]], c: Connection) -> None:
+    source, target = port_of(ports, c.source), port_of(ports, c.target)
+    if source.causality != "output":
+        raise SystemStructureError(f"connection source {c.source!r} is not an output "
+                                   f"(causality {source.causality!r})")
+    if target.causality != "input":
+        raise SystemStructureError(f"connection target {c.target!r} is not an input "
+                                   f"(causality {target.causality!r})")
+    if not units_match(source.unit, target.unit):
+        raise SystemStructureError(f"unit mismatch: {c.source!r} [{source.unit}] → "
+                                   f"{c.target!r} [{target.unit}]")
+    if source.type != target.type:
+        raise SystemStructureError(f"type mismatch: {c.source!r} ({source.type}) → "
+                                   f"{c.target!r} ({target.type})")

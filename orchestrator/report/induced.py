@@ -6,85 +6,35 @@ orbital rate n), which excite a libration with or without δT; what the paper ca
 thermally induced motion is the rest, θ(t) − θ₀(t), θ₀ the Euler angles of the same run with
 δT ≡ 0. That run is the same for every amplitude of a Fig. 17 sweep, so ``References`` runs
 each distinct one once, or takes it from a paper scenario that already ran with its values.
-A simulate sweep keeps its points' histories (``HISTORIES``), so they are not run again.
+A simulate sweep keeps its points' histories (``results.histories``), so they are not run
+again.
 """
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from orchestrator.results.histories import (HISTORIES, History, read_histories,
+                                            read_timeseries)
+from orchestrator.results.records import AXES
+from orchestrator.run.folder import run_into
+from orchestrator.run.plan import from_scenario
 from orchestrator.scenario.file import Scenario
 
-ANGLES = ("roll", "pitch", "yaw")
 # δT ≡ 0; the amplitude is then irrelevant, set to its default so that equal runs have equal
 # values (fig19b's run without δT is fig19a)
-THERMAL_OFF = {"thermal.profile": "constant", "thermal.delta_T": 0.0, "thermal.amplitude": 1.0}
+THERMAL_OFF = {"delta_T.profile": "constant", "delta_T.value": 0.0, "delta_T.amplitude": 1.0}
 NO_DELTA_T = "no_delta_T"       # sub-folder of the report for the runs without δT
-HISTORIES = "sweep_histories.npz"   # a simulate sweep's Euler angles, point by point
 _TIME_TOLERANCE = 1e-9          # relative: both runs sample t = k h on the same step
-
-
-@dataclass(frozen=True)
-class History:
-    """The Euler angles of a run: ``times`` [s] (n,), ``angles`` [rad] (n, 3) = roll, pitch,
-    yaw (3-2-1, body frame relative to the orbital frame)."""
-
-    times: np.ndarray
-    angles: np.ndarray
-
-    def max_abs(self) -> dict[str, float]:
-        """max |θ| over the run [rad] per axis."""
-        return dict(zip(ANGLES, np.max(np.abs(self.angles), axis=0).tolist()))
-
-
-def from_records(times: np.ndarray, records: dict[str, np.ndarray]) -> History | None:
-    """The History of a simulation's records (``<slave>.roll`` … [rad]; None without them)."""
-    from orchestrator.run.assembly import euler_angles
-
-    angles = euler_angles(records)
-    return None if angles is None else History(np.asarray(times, float), angles)
-
-
-def write_histories(histories: list[History | None], path: Path) -> None:
-    """A sweep's histories, the k-th point's (k in the order of ``summary["sweep"]["points"]``)
-    as ``time_s_<k>`` (n,) [s] and ``euler_angles_rad_<k>`` (n, 3) [rad] (roll, pitch, yaw);
-    a point without one (it failed to start, or Ctrl-C stopped it) has no arrays."""
-    from orchestrator.safety import atomic
-
-    arrays = {}
-    for k, h in enumerate(histories):
-        if h is not None:
-            arrays |= {f"time_s_{k}": h.times, f"euler_angles_rad_{k}": h.angles}
-    atomic.write_with(path, lambda f: np.savez_compressed(f, **arrays))
-
-
-def read_histories(path: Path, count: int) -> list[History | None]:
-    """The ``count`` points' histories in ``path`` (``write_histories``; arrays only, no
-    pickle); all None when the file is missing."""
-    if not path.is_file():
-        return [None] * count
-    with np.load(path, allow_pickle=False) as data:
-        return [History(data[f"time_s_{k}"], data[f"euler_angles_rad_{k}"])
-                if f"time_s_{k}" in data else None for k in range(count)]
-
-
-def read_timeseries(path: Path) -> History:
-    """The History in a run's ``timeseries.csv`` (header row; ``time_s``, ``Attitude.roll`` …)."""
-    with path.open(encoding="utf-8") as f:
-        names = f.readline().strip().split(",")
-    table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    column = {name: table[:, k] for k, name in enumerate(names)}
-    return from_records(column["time_s"], column)
 
 
 def has_thermal_input(values: dict[str, Any]) -> bool:
     """The scenario's δT is not identically zero."""
-    return values["thermal.amplitude"] != 0.0 and (
-        values["thermal.profile"] != "constant" or values["thermal.delta_T"] != 0.0)
+    return values["delta_T.amplitude"] != 0.0 and (
+        values["delta_T.profile"] != "constant" or values["delta_T.value"] != 0.0)
 
 
 def without_thermal_input(scenario: Scenario) -> Scenario:
@@ -111,7 +61,7 @@ def induced(history: History, reference: History) -> dict[str, float] | None:
                                                    rtol=_TIME_TOLERANCE, atol=0.0):
         return None
     difference = history.angles - reference.angles[:n]
-    return dict(zip(ANGLES, np.max(np.abs(difference), axis=0).tolist()))
+    return dict(zip(AXES, np.max(np.abs(difference), axis=0).tolist()))
 
 
 def rates_within(bound: float, rate_fraction: float, libration: dict[str, float]) -> float:
@@ -138,13 +88,10 @@ class References:
         reference = without_thermal_input(scenario)
         key = run_key(reference.values)
         if key not in self.done:
-            from orchestrator.safety.folders import claimed
-            from orchestrator.run.folder import execute
-
             folder = self.folder / NO_DELTA_T / reference.name
             try:
-                with claimed(folder):
-                    execute(reference, folder)
+                with from_scenario(reference) as plan:
+                    run_into(plan, folder)
             except Exception as exc:        # recorded in its summary.json; the report goes on
                 print(f"ssps reproduce: {reference.name}: {exc}", file=sys.stderr)
             self.done[key] = (f"{NO_DELTA_T}/{reference.name}", folder)

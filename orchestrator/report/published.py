@@ -10,8 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from orchestrator.results.labels import NAMED
-
-ANGLES = ("roll", "pitch", "yaw")
+from orchestrator.results.records import AXES as ANGLES
 
 
 @dataclass(frozen=True)

@@ -8,18 +8,21 @@ import traceback
 from pathlib import Path
 from typing import Any
 
-from orchestrator.safety import atomic
-
-from orchestrator.report import induced, sun as report_sun
+from orchestrator.report import induced
+from orchestrator.report import sun as report_sun
 from orchestrator.report.convergence import convergence_section
-from orchestrator.safety.folders import claimed
-from orchestrator.results.labels import NAMED, labelled_frequencies
 from orchestrator.report.markdown import EMPTY, fmt, table
 from orchestrator.report.published import PUBLISHED, TABLE1, Published
-from orchestrator.report.sweeps import amplitude_trend, bending_vs_attitude, sweep_table
-from orchestrator.run.folder import angle_series, execute, sweep_axis_label
 from orchestrator.report.runlog import RunLog
+from orchestrator.report.sweeps import amplitude_trend, bending_vs_attitude, sweep_table
+from orchestrator.results.labels import NAMED, labelled_frequencies
+from orchestrator.run.folder import run_into
+from orchestrator.run.plan import from_scenario
+from orchestrator.run.sweep import angle_series, sweep_axis_label
+from orchestrator.safety import atomic
+from orchestrator.safety.folders import claimed
 from orchestrator.scenario.file import Scenario, load
+from orchestrator.scenario.schema import RENAMED
 
 PAPER_SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios" / "paper"
 TABLE1_SCENARIO = "fig05_modes_leo"     # the paper's nominal configuration
@@ -87,8 +90,8 @@ def _run(scenario: Scenario, out: Path) -> dict:
     """The scenario's summary, run into ``out/<name>/``; an exception is its ``error``."""
     _progress(scenario.name)
     try:
-        with claimed(out / scenario.name) as folder:
-            return execute(scenario, folder)
+        with from_scenario(scenario) as plan:
+            return run_into(plan, out / scenario.name)
     except Exception as exc:
         traceback.print_exc()
         return {"error": f"{type(exc).__name__}: {exc}"}
@@ -97,7 +100,8 @@ def _run(scenario: Scenario, out: Path) -> dict:
 def _applicable(path: Path, overrides: list[str]) -> list[str]:
     """The overrides whose key the scenario uses (dynamics keys only for simulations)."""
     keys = load(path).values
-    return [o for o in overrides if o.partition("=")[0].strip() in keys]
+    return [o for o in overrides
+            if RENAMED.get(key := o.partition("=")[0].strip(), key) in keys]
 
 
 def _with_induced(scenarios: list[Scenario], summaries: dict[str, dict],

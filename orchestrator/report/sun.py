@@ -10,11 +10,11 @@ from typing import Any
 import numpy as np
 
 from orchestrator.report.markdown import table
+from orchestrator.results.records import AXES as ANGLES
 
 SUN_SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios" / "sun"
 ORDER = ("leo_pinned", "leo_original", "geo_equinox", "geo_solstice")   # then any other
 FIGURES = ("sun", "euler_angles", "slack")
-ANGLES = ("roll", "pitch", "yaw")
 # the paper's run with its assumed δT profile that a sun run replaces the profile of
 COUNTERPARTS = {"sun_leo_pinned": "fig22_dynamics_leo_pinned_thermal",
                 "sun_leo_original": "fig19b_dynamics_leo_thermal"}

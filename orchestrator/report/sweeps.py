@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
-from orchestrator.report.induced import ANGLES
+from orchestrator.results.records import AXES as ANGLES
 from orchestrator.results.labels import NAMED, labelled_frequencies
 from orchestrator.report.markdown import fmt, table
 from orchestrator.results.tables import point_cells

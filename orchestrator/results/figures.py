@@ -18,7 +18,7 @@ from mpl_toolkits.mplot3d.art3d import Line3DCollection
 from components.frames import dcm_BO
 from orchestrator.safety import atomic
 from orchestrator.results.labels import NAMED, labelled_frequencies
-from orchestrator.scenario.file import schema
+from orchestrator.scenario.schema import schema
 from orchestrator.results.tables import point_cells, sweep_series
 
 MODE_PANELS = 6              # mode shapes drawn per figure (the paper shows five)

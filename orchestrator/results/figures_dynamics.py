@@ -19,6 +19,7 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
+from components.environment.delta_T_profile import PaperProfile
 from orchestrator.results.figures import _save, log_spaced
 
 SNAPSHOT_COLUMNS = 5         # Fig. 18 panels per row
@@ -178,8 +179,6 @@ def sun_history(anomaly: np.ndarray, shadow: np.ndarray | None,
     assumed Fig. 16 profile (when the run has a thermal model), and the radiation torque
     (3, n) [N m] (when it has the pressure); the Earth's shadow (``shadow`` factor < 1)
     shaded on every axis."""
-    from components.environment.thermal import PaperProfile
-
     rows = ([("temperatures", "skin temperature [K]"), ("delta_T", "δT = T_top − T_bottom [K]")]
             if temperatures is not None else [])
     rows += [("torque", "radiation torque [N m]")] if radiation_torque is not None else []

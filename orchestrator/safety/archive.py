@@ -22,7 +22,7 @@ import zlib
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
-from orchestrator.scenario.keys import ScenarioError
+from orchestrator.safety.errors import BadInput
 
 MIB = 2 ** 20
 CHUNK = MIB                    # bytes inflated at a time
@@ -32,7 +32,7 @@ RATIO_FLOOR = MIB              # members smaller than this may compress as well 
 METHODS = (zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED, zipfile.ZIP_BZIP2, zipfile.ZIP_LZMA)
 
 
-class ArchiveError(ScenarioError):
+class ArchiveError(BadInput):
     """An archive over a limit or malformed: bad input, the message names the member."""
 
 

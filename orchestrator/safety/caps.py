@@ -2,7 +2,7 @@
 long a text a scenario may ask for, each with the reason for its value.
 
 The machine: 2 cores shared with other work and 24 GiB of memory. A scenario over a cap is bad
-input (``ScenarioError``: exit 2, nothing written) whose message gives the estimate that broke
+input (``BadInput``: exit 2, nothing written) whose message gives the estimate that broke
 it. The archive limits are in ``orchestrator.safety.archive``, the numeric ranges beside the ports
 (``components.ports``) and the keys (``orchestrator.scenario.file``).
 """

@@ -15,44 +15,44 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
-from orchestrator.scenario.keys import ScenarioError, named
+from orchestrator.safety.errors import BadInput, named
 
 LOCK_NAME = ".ssps.lock"
 NAME_MAX = 255           # bytes of one path component (Linux)
 
 
 def check_writable(path: Path, option: str = "--out") -> None:
-    """ScenarioError unless ``path`` is, or can be made, a folder this process writes in:
+    """BadInput unless ``path`` is, or can be made, a folder this process writes in:
     not under a file, not on a read-only mount, not in /proc or /sys. The nearest existing
     folder is probed by creating and removing a folder in it, so nothing is left."""
     where = f"{option} {named(str(path))}"
     if any(len(part.encode()) > NAME_MAX for part in path.parts):
-        raise ScenarioError(f"{where}: a name longer than {NAME_MAX} bytes")
+        raise BadInput(f"{where}: a name longer than {NAME_MAX} bytes")
     existing = path
     while not existing.exists() and existing != existing.parent:
         existing = existing.parent
     if not existing.is_dir():
         what = "exists and is not a folder" if existing == path else \
             f"lies under the file {named(str(existing))}"
-        raise ScenarioError(f"{where}: {what}")
+        raise BadInput(f"{where}: {what}")
     try:
         os.rmdir(tempfile.mkdtemp(prefix=".ssps-probe-", dir=existing))
     except OSError as exc:
-        raise ScenarioError(f"{where}: cannot write in {named(str(existing))} "
-                            f"({exc.strerror})") from None
+        raise BadInput(f"{where}: cannot write in {named(str(existing))} "
+                       f"({exc.strerror})") from None
 
 
 @contextlib.contextmanager
 def claimed(path: Path, option: str = "--out") -> Iterator[Path]:
-    """``path`` created (parents too) and locked for the block; ScenarioError, before
+    """``path`` created (parents too) and locked for the block; BadInput, before
     anything is written, when it cannot be or another run holds it."""
     path = Path(path)
     check_writable(path, option)
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise ScenarioError(f"{option} {named(str(path))}: cannot be created "
-                            f"({exc.strerror})") from None
+        raise BadInput(f"{option} {named(str(path))}: cannot be created "
+                       f"({exc.strerror})") from None
     lock = path / LOCK_NAME
     fd = _locked(lock, f"{option} {named(str(path))}")
     try:
@@ -71,8 +71,8 @@ def _locked(lock: Path, where: str) -> int:
         except BlockingIOError:
             owner = os.read(fd, 32).decode(errors="replace").strip() or "?"
             os.close(fd)
-            raise ScenarioError(f"{where}: in use by another run (pid {owner}); give "
-                                "another folder or wait for it") from None
+            raise BadInput(f"{where}: in use by another run (pid {owner}); give "
+                           "another folder or wait for it") from None
         try:
             current = os.stat(lock).st_ino
         except FileNotFoundError:

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from components.ports import (AT_LEAST_ONE, MAGNITUDE_LIMIT, NONNEGATIVE, POSITIVE, SUBSTEP,
-                              Port, Range, shown)
+                              Port, Range)
 from orchestrator.safety.caps import MAX_SWEEP_POINTS, MAX_TEXT_CHARS
 
 Rule = Callable[[Any], "str | None"]
@@ -37,11 +37,6 @@ def substep_complaint(substep: float, step: float) -> str | None:
         return None
     return (f"shorter than simulation.step = {step!r} s / {MAX_SUBSTEPS_PER_STEP} "
             f"(more sub-steps per step add only work)")
-
-
-def named(key: str) -> str:
-    """A key as a message names it: as given, cut to about 100 characters."""
-    return key if len(key) <= 100 else shown(key)
 
 
 def at_most_chars(limit: int) -> Rule:
@@ -106,7 +101,3 @@ def type_complaint(kind: type, unit: str, value: Any) -> str | None:
         return "expected a string"
     return None if len(value) <= MAX_TEXT_CHARS else \
         f"a text of {len(value):,} characters, longer than {MAX_TEXT_CHARS}"
-
-
-class ScenarioError(ValueError):
-    """Bad input: the message names the dotted key (or the file) and the value."""

@@ -4,13 +4,14 @@ A ``ComponentEntry`` names a component class (``components/``), its pythonfmu sc
 (``fmus/``), its scenario keys and how a scenario sets its FMU parameters, and the units its
 ports use. The FMU build, the scenario schema, the system of a run, the monolithic solve and
 the SSP export all read this registry; the systems a scenario starts from are data here too
-(``SYSTEMS``): the paper's three components and their connections (``DEFAULT_COMPONENTS``,
+(``PRESETS``): the paper's three components and their connections (``DEFAULT_COMPONENTS``,
 ``DEFAULT_CONNECTIONS``), and the Sun's, with the Thermal component.
 
 Ours are registered below; another package registers its own with ``register(entry)``, or by
 declaring an entry point in the group ``ssps_cosim.components`` whose object is its
 ``ComponentEntry`` (found the first time the registry is read). A scenario then adds it with
-its ``[system]`` table (``orchestrator.run.assembly``).
+its ``[system]`` table (``orchestrator.scenario.structure``); ``orchestrator.run.fmus``
+builds the FMUs.
 """
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Protocol
 
 from components.attitude.model import Attitude
 from components.attitude.quaternion import AttitudeQuaternion
@@ -28,14 +29,22 @@ from components.ports import RESPONSE_UNITS, PortedComponent, Range
 from components.structure.model import Structure
 from components.structure.params import StructureParams
 from components.thermal.model import Thermal
-from orchestrator.scenario.keys import Key, in_range, port_key, substep
 from orchestrator.master.system import Connection
-
-if TYPE_CHECKING:
-    from orchestrator.scenario.file import Scenario
+from orchestrator.scenario.keys import Key, in_range, port_key, substep
+from orchestrator.scenario.physics import STRUCTURE_KEYS, PhysicsInputs
 
 FMUS_DIR = Path(__file__).resolve().parents[2] / "fmus"
 ENTRY_POINT_GROUP = "ssps_cosim.components"
+
+
+class ScenarioView(Protocol):
+    """What an entry's ``parameters`` reads of a validated scenario: its file, every dotted
+    key's value (defaults filled) and the physics inputs (``orchestrator.scenario.physics``)."""
+
+    path: Path
+    values: Mapping[str, Any]
+
+    def physics(self) -> PhysicsInputs: ...
 
 
 @dataclass(frozen=True)
@@ -57,7 +66,7 @@ class ComponentEntry:
     component: type[PortedComponent]
     fmu_script: Path
     keys: Mapping[str, Key] = field(default_factory=dict)
-    parameters: Callable[["Scenario"], dict[str, Any]] = lambda scenario: {}
+    parameters: Callable[[ScenarioView], dict[str, Any]] = lambda scenario: {}
     units: Mapping[str, Mapping[str, int]] = field(default_factory=dict)
     bundle: tuple[Path, ...] = ()
 
@@ -108,18 +117,6 @@ def entry(name: str) -> ComponentEntry:
     return known[name]
 
 
-def build(entry: ComponentEntry, out_dir: str | Path) -> Path:
-    """The FMU of ``entry`` in ``out_dir``, built when missing or older than its sources."""
-    from fmus.build import build_fmu
-
-    return build_fmu(entry.name, Path(out_dir), entry.fmu_script, entry.bundle, entry.units)
-
-
-def build_fmus(out_dir: str | Path) -> dict[str, Path]:
-    """{name: FMU path} of every registered component, built into ``out_dir`` as needed."""
-    return {name: build(e, out_dir) for name, e in entries().items()}
-
-
 # ---------------------------------------------------------------- the default system
 
 DEFAULT_COMPONENTS = ("Environment", "Attitude", "Structure")   # order of initialisation
@@ -153,13 +150,13 @@ SUN_CONNECTIONS = (
 )
 # a scenario's ``system.preset``: {name: (components in the order of initialisation,
 # connections)}
-SYSTEMS = {"paper": (DEFAULT_COMPONENTS, DEFAULT_CONNECTIONS),
+PRESETS = {"paper": (DEFAULT_COMPONENTS, DEFAULT_CONNECTIONS),
            "sun": (SUN_COMPONENTS, SUN_CONNECTIONS)}
 
 
 # ---------------------------------------------------------------- our components
 
-def _structure_parameters(scenario: "Scenario") -> dict[str, Any]:
+def _structure_parameters(scenario: ScenarioView) -> dict[str, Any]:
     """Table 1 as the scenario sets it, the radiation pressure's ``[radiation]`` and the
     longest sub-step: the communication step."""
     params, v = scenario.physics().params, scenario.values
@@ -174,15 +171,15 @@ _RADIATION_KEYS = {"radiation.pressure": "radiation_pressure",
                       for face in ("top", "bottom") for kind in ("absorbed", "specular")}}
 
 
-def _environment_parameters(scenario: "Scenario") -> dict[str, Any]:
+def _environment_parameters(scenario: ScenarioView) -> dict[str, Any]:
     v = scenario.values
     return {"altitude": scenario.physics().orbit.altitude,
-            "thermal_profile": v["thermal.profile"],
-            "thermal_amplitude": v["thermal.amplitude"],
-            "delta_T_constant": v["thermal.delta_T"]}
+            "thermal_profile": v["delta_T.profile"],
+            "thermal_amplitude": v["delta_T.amplitude"],
+            "delta_T_constant": v["delta_T.value"]}
 
 
-def _attitude_parameters(scenario: "Scenario") -> dict[str, Any]:
+def _attitude_parameters(scenario: ScenarioView) -> dict[str, Any]:
     """The rigid inertia of the scenario's structure, the initial Euler-angle rates (a
     fraction of the orbital rate [rad/s]) and the longest sub-step (default: the step)."""
     v, physics = scenario.values, scenario.physics()
@@ -196,35 +193,26 @@ def _attitude_parameters(scenario: "Scenario") -> dict[str, Any]:
 def _structure_keys() -> dict[str, Key]:
     """``[panel]``, ``[bus]``, ``[tethers]``: every StructureParams field, and
     ``[radiation]``, from their ports."""
-    fields = {"panel.joints": "joints", "panel.elements_per_subpanel": "elements_per_subpanel",
-              "panel.nx": "nx", "panel.ny": "ny", "panel.subpanel_size": "subpanel_size",
-              "panel.mass": "panel_mass", "panel.core_height": "core_height",
-              "panel.skin_thickness": "skin_thickness", "panel.young_modulus": "young_modulus",
-              "panel.poisson_ratio": "poisson_ratio",
-              "panel.thermal_expansion": "thermal_expansion",
-              "panel.damping_ratio": "damping_ratio", "bus.mass": "bus_mass",
-              "tethers.diameter": "tether_diameter",
-              "tethers.young_modulus": "tether_young_modulus",
-              "tethers.vertical_length": "tether_vertical_length"}
     return {key: port_key(Structure.port(name))
-            for key, name in (fields | _RADIATION_KEYS).items()}
+            for key, name in (STRUCTURE_KEYS | _RADIATION_KEYS).items()}
 
 
 def _environment_keys() -> dict[str, Key]:
     """``[orbit]`` (an altitude or a radius; without either, the default altitude),
-    ``[thermal]`` (δT prescribed over the orbit) and ``[sun]`` (its geometry, the shadow)."""
+    ``[delta_T]`` (δT prescribed over the orbit) and ``[sun]`` (its geometry, the shadow)."""
     altitude = Environment.port("altitude")
     sun = {f"sun.{key}": port_key(Environment.port(name)) for key, name in _SUN_KEYS.items()}
     return sun | {
-        "orbit.altitude": Key(float, "m", altitude.description, in_range(altitude.range)),
+        "orbit.altitude": Key(float, "m", f"{altitude.description}; without it or "
+                              "orbit.radius, 500 km", in_range(altitude.range)),
         "orbit.radius": Key(float, "m", "circular orbit radius (instead of the altitude)",
                             in_range(Range(EARTH_RADIUS, EARTH_SPHERE_OF_INFLUENCE,
                                            low_open=True))),
-        "thermal.delta_T": port_key(Environment.port("delta_T_constant"),
-                                    "δT = T_top − T_bottom, top facing the bus (the statics; "
-                                    "the 'constant' profile of a simulation)"),
-        "thermal.profile": port_key(Environment.port("thermal_profile")),
-        "thermal.amplitude": port_key(Environment.port("thermal_amplitude")),
+        "delta_T.value": port_key(Environment.port("delta_T_constant"),
+                                  "δT = T_top − T_bottom, top facing the bus (the statics; "
+                                  "the 'constant' profile of a simulation)"),
+        "delta_T.profile": port_key(Environment.port("thermal_profile")),
+        "delta_T.amplitude": port_key(Environment.port("thermal_amplitude")),
     }
 
 
@@ -235,20 +223,21 @@ _SUN_KEYS = {"geometry": "sun_geometry", "beta_angle": "beta_angle",
              "shadow": "shadow_model"}
 
 
-def _environment_parameters_with_sun(scenario: "Scenario") -> dict[str, Any]:
+def _environment_parameters_with_sun(scenario: ScenarioView) -> dict[str, Any]:
     v = scenario.values
     return _environment_parameters(scenario) | {name: v[f"sun.{key}"]
                                                 for key, name in _SUN_KEYS.items()}
 
 
 def _thermal_keys() -> dict[str, Key]:
-    """``[heat]``: the Thermal model's parameters (optics, capacities, the core's
+    """``[heat_balance]``: the Thermal model's parameters (optics, capacities, the core's
     conductance, the environment's fluxes, its sub-step and start), from its ports."""
-    return {f"heat.{p.name}": port_key(p) for p in Thermal.ports("parameter")}
+    return {f"heat_balance.{p.name}": port_key(p) for p in Thermal.ports("parameter")}
 
 
-def _thermal_parameters(scenario: "Scenario") -> dict[str, Any]:
-    return {p.name: scenario.values[f"heat.{p.name}"] for p in Thermal.ports("parameter")}
+def _thermal_parameters(scenario: ScenarioView) -> dict[str, Any]:
+    return {p.name: scenario.values[f"heat_balance.{p.name}"]
+            for p in Thermal.ports("parameter")}
 
 
 # units of the Thermal model's ports [SI base-unit exponents]
@@ -277,3 +266,9 @@ for _entry in (
                        FMUS_DIR / "attitude_quaternion_fmu.py", _ATTITUDE_KEYS,
                        _attitude_parameters)):
     register(_entry)
+
+
+def fmu_keys() -> dict[str, str]:
+    """{component of a preset system: the scenario key of an FMU file to run in its place}."""
+    return {name: entry(name).fmu_key
+            for name in dict.fromkeys(c for components, _ in PRESETS.values() for c in components)}

@@ -1,7 +1,8 @@
-"""A scenario's system as data: its components, their connections and parameter values.
+"""A scenario's system structure, as data: its components, their connections and parameter
+values (SSP's "system structure description"; nothing is loaded or run here).
 
 A preset system (``preset = "paper"``, the default: ``registry.DEFAULT_COMPONENTS`` and
-``DEFAULT_CONNECTIONS``; or ``"sun"``: with the Thermal component, ``registry.SYSTEMS``) with
+``DEFAULT_CONNECTIONS``; or ``"sun"``: with the Thermal component, ``registry.PRESETS``) with
 what the rest of the scenario's ``[system]`` table changes, close to an SSP system structure:
 
 - ``components = {Torque = "ConstantTorque", Attitude = "AttitudeQuaternion"}``: an
@@ -17,7 +18,7 @@ what the rest of the scenario's ``[system]`` table changes, close to an SSP syst
   the monolithic solve).
 
 ``describe`` checks all of it against the components' port tables (units, causality, types,
-one source per input) and raises ScenarioError naming the key and the value; connections of
+one source per input) and raises BadInput naming the key and the value; connections of
 an FMU we do not know are checked against its model description when the FMUs load.
 """
 from __future__ import annotations
@@ -25,14 +26,16 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
-from components.ports import shown
+from components.ports import Port, shown
+from orchestrator.master.system import (Connection, SystemStructureError, check_structure,
+                                        split_endpoint)
 from orchestrator.safety import archive, caps
+from orchestrator.safety.errors import BadInput
 from orchestrator.scenario import registry
-from orchestrator.scenario.keys import ScenarioError, substep_complaint
-from orchestrator.scenario.registry import ComponentEntry
-from orchestrator.master.system import Connection, System, SystemStructureError, split_endpoint
+from orchestrator.scenario.keys import substep_complaint
+from orchestrator.scenario.registry import ComponentEntry, ScenarioView
 
 
 @dataclass(frozen=True)
@@ -47,7 +50,7 @@ class Element:
 
 
 @dataclass(frozen=True)
-class SystemDescription:
+class SystemStructure:
     """The elements in the order of initialisation, and the connections."""
 
     elements: dict[str, Element]
@@ -58,31 +61,31 @@ class SystemDescription:
         return {name: dict(e.parameters) for name, e in self.elements.items()}
 
 
-def describe(scenario) -> SystemDescription:
-    """The system of a simulate ``scenario``; ScenarioError naming what is wrong."""
+def describe(scenario: ScenarioView) -> SystemStructure:
+    """The system of a simulate ``scenario``; BadInput naming what is wrong."""
     v, where = scenario.values, f"{scenario.path}: "
-    preset, preset_connections = registry.SYSTEMS[v.get("system.preset", "paper")]
+    preset, preset_connections = registry.PRESETS[v.get("system.preset", "paper")]
     kinds: dict[str, ComponentEntry | Path] = {name: registry.entry(name) for name in preset}
     given = v.get("system.components") or {}
     complaint = caps.components_complaint(len(kinds.keys() | given.keys()))
     if complaint:                              # before an FMU file is opened
-        raise ScenarioError(f"{where}system.components: {complaint}")
+        raise BadInput(f"{where}system.components: {complaint}")
     added = []
     for name, kind in given.items():
         if not (isinstance(name, str) and name.isidentifier()):
-            raise ScenarioError(f"{where}system.components: instance name {shown(name)}: expected "
-                                "an identifier")
+            raise BadInput(f"{where}system.components: instance name {shown(name)}: expected "
+                           "an identifier")
         if name not in kinds:
             added.append(name)
         kinds[name] = _kind(kind, f"{where}system.components.{name}")
     order = _order(v.get("system.order"), list(preset), added, where)
-    elements = {}
+    elements, fmu_keys = {}, registry.fmu_keys()
     for name in order:
         kind = kinds[name]
         entry = kind if isinstance(kind, ComponentEntry) else None
         fmu = None if entry else kind
-        if entry and name in _fmu_keys() and v.get(_fmu_keys()[name]):
-            fmu = Path(v[_fmu_keys()[name]])
+        if entry and v.get(fmu_keys.get(name, "")):
+            fmu = Path(v[fmu_keys[name]])
         values = entry.parameters(scenario) if entry else {}
         elements[name] = Element(name, entry, fmu, values)
     elements = _with_parameters(elements, v.get("system.parameters") or {}, where)
@@ -90,13 +93,13 @@ def describe(scenario) -> SystemDescription:
         substep = element.parameters.get("max_substep")
         complaint = substep is not None and substep_complaint(substep, v["simulation.step"])
         if complaint:
-            raise ScenarioError(f"{where}system.parameters.{name}.max_substep = "
-                                f"{shown(substep)} s: {complaint}")
+            raise BadInput(f"{where}system.parameters.{name}.max_substep = "
+                           f"{shown(substep)} s: {complaint}")
     _check_constructible(elements, where)
     connections = _connections(v, preset_connections, where)
-    description = SystemDescription(elements, tuple(connections))
-    check(description, where)
-    return description
+    structure = SystemStructure(elements, tuple(connections))
+    check(structure, where)
+    return structure
 
 
 def _check_constructible(elements: dict[str, Element], where: str) -> None:
@@ -113,36 +116,31 @@ def _check_constructible(elements: dict[str, Element], where: str) -> None:
             for key, spec in element.entry.keys.items():
                 if spec.param:
                     text = re.sub(rf"(?<![\w.]){re.escape(spec.param)}\b", key, text)
-            raise ScenarioError(f"{where}{text}") from None
-
-
-def _fmu_keys() -> dict[str, str]:
-    from orchestrator.scenario.file import FMU_KEYS
-    return FMU_KEYS
+            raise BadInput(f"{where}{text}") from None
 
 
 def _kind(kind: Any, where: str) -> ComponentEntry | Path:
     """A registered entry, or the path of an FMU file."""
     if not isinstance(kind, str):
-        raise ScenarioError(f"{where} = {shown(kind)}: expected a component name or an .fmu file")
+        raise BadInput(f"{where} = {shown(kind)}: expected a component name or an .fmu file")
     if kind.endswith(".fmu"):
         return fmu_file(kind, where)
     try:
         return registry.entry(kind)
     except KeyError as exc:
-        raise ScenarioError(f"{where} = {shown(kind)}: {exc.args[0]}") from None
+        raise BadInput(f"{where} = {shown(kind)}: {exc.args[0]}") from None
 
 
 def fmu_file(path: str, where: str) -> Path:
     """The FMU file ``path`` that a key (``where``) names, checked from its zip headers
     (``archive.check_fmu``: limits, names, a modelDescription.xml) before anything is built
-    or extracted; ScenarioError otherwise."""
+    or extracted; BadInput otherwise."""
     if not Path(path).is_file():
-        raise ScenarioError(f"{where} = {shown(path)}: no such FMU file")
+        raise BadInput(f"{where} = {shown(path)}: no such FMU file")
     try:
         archive.check_fmu(Path(path))
     except archive.ArchiveError as exc:
-        raise ScenarioError(f"{where} = {shown(path)}: {exc}") from None
+        raise BadInput(f"{where} = {shown(path)}: {exc}") from None
     return Path(path)
 
 
@@ -152,8 +150,8 @@ def _order(given: Any, defaults: list[str], added: list[str], where: str) -> lis
         return everyone
     if not (isinstance(given, list) and sorted(map(str, given)) == sorted(everyone)
             and len(set(given)) == len(given)):
-        raise ScenarioError(f"{where}system.order = {shown(given)}: expected every instance once: "
-                            f"{', '.join(everyone)}")
+        raise BadInput(f"{where}system.order = {shown(given)}: expected every instance once: "
+                       f"{', '.join(everyone)}")
     return list(given)
 
 
@@ -163,39 +161,39 @@ def _with_parameters(elements: dict[str, Element], given: dict, where: str
     for name, values in given.items():
         key = f"{where}system.parameters.{name}"
         if name not in elements:
-            raise ScenarioError(f"{key}: no component {shown(name)} in the system "
-                                f"({', '.join(elements)})")
+            raise BadInput(f"{key}: no component {shown(name)} in the system "
+                           f"({', '.join(elements)})")
         if not isinstance(values, dict):
-            raise ScenarioError(f"{key} = {shown(values)}: expected a table {{parameter: value}}")
+            raise BadInput(f"{key} = {shown(values)}: expected a table {{parameter: value}}")
         element, checked = elements[name], dict(values)
         if element.entry is not None:
             ports = {p.name: p for p in element.entry.component.PORTS}
             for parameter, value in values.items():
                 port = ports.get(parameter)
                 if port is None or port.causality != "parameter":
-                    raise ScenarioError(f"{key}.{parameter} = {shown(value)}: "
-                                        f"{element.entry.name} has no parameter {shown(parameter)}")
+                    raise BadInput(f"{key}.{parameter} = {shown(value)}: "
+                                   f"{element.entry.name} has no parameter {shown(parameter)}")
                 try:
                     checked[parameter] = port.coerce(value)
                 except ValueError as exc:
-                    raise ScenarioError(f"{key}.{parameter}: {exc}") from None
+                    raise BadInput(f"{key}.{parameter}: {exc}") from None
         out[name] = Element(name, element.entry, element.fmu, {**element.parameters, **checked})
     return out
 
 
 def _pairs(value: Any, key: str) -> list[Connection]:
     if not isinstance(value, list):
-        raise ScenarioError(f"{key} = {shown(value)}: expected an array of [source, target] pairs")
+        raise BadInput(f"{key} = {shown(value)}: expected an array of [source, target] pairs")
     out = []
     for i, pair in enumerate(value):
         if not (isinstance(pair, list) and len(pair) == 2
                 and all(isinstance(x, str) for x in pair)):
-            raise ScenarioError(f"{key}[{i}] = {shown(pair)}: expected [\"A.output\", \"B.input\"]")
+            raise BadInput(f"{key}[{i}] = {shown(pair)}: expected [\"A.output\", \"B.input\"]")
         try:
             for endpoint in pair:
                 split_endpoint(endpoint)
         except SystemStructureError as exc:
-            raise ScenarioError(f"{key}[{i}] = {shown(pair)}: {exc}") from None
+            raise BadInput(f"{key}[{i}] = {shown(pair)}: {exc}") from None
         out.append(Connection(*pair))
     return out
 
@@ -204,28 +202,30 @@ def _connections(v: dict, preset: tuple[Connection, ...], where: str) -> list[Co
     connections = list(preset)
     for i, c in enumerate(_pairs(v.get("system.disconnect", []), f"{where}system.disconnect")):
         if c not in connections:
-            raise ScenarioError(f"{where}system.disconnect[{i}] = {shown([c.source, c.target])}: "
-                                "not a connection of the preset system")
+            raise BadInput(f"{where}system.disconnect[{i}] = {shown([c.source, c.target])}: "
+                           "not a connection of the preset system")
         connections.remove(c)
     return connections + _pairs(v.get("system.connections", []), f"{where}system.connections")
 
 
-def check(description: SystemDescription, where: str = "") -> None:
-    """The connections between registered components checked against their port tables
-    (``System.check``); those of a foreign FMU wait for its model description."""
-    from orchestrator.master.slaves import InProcessSlave
-
-    known = {name: InProcessSlave(e.entry.component, name)
-             for name, e in description.elements.items() if e.entry is not None}
-    ours = [c for c in description.connections
-            if c.source_slave in known and c.target_slave in known]
-    for c in description.connections:
+def check(structure: SystemStructure, where: str = "",
+          foreign: Mapping[str, Mapping[str, Port]] | None = None) -> None:
+    """The connections checked against the port tables of the registered components and the
+    ``foreign`` FMUs' ({element: its model description's ports}, when read): those of a
+    foreign FMU not given wait for its model description (``master.system.check_structure``).
+    BadInput naming the connection otherwise."""
+    ports = {name: {p.name: p for p in e.entry.component.PORTS}
+             for name, e in structure.elements.items() if e.entry is not None}
+    ports |= dict(foreign or {})
+    for c in structure.connections:
         for end in (c.source_slave, c.target_slave):
-            if end not in description.elements:
-                raise ScenarioError(f"{where}connection {shown(c.source)} -> {shown(c.target)}: "
-                                    f"no component {shown(end)} in the system "
-                                    f"({', '.join(description.elements)})")
+            if end not in structure.elements:
+                raise BadInput(f"{where}connection {shown(c.source)} -> {shown(c.target)}: "
+                               f"no component {shown(end)} in the system "
+                               f"({', '.join(structure.elements)})")
+    known = [c for c in structure.connections
+             if c.source_slave in ports and c.target_slave in ports]
     try:
-        System(known, ours).check()
+        check_structure(ports, known)
     except SystemStructureError as exc:
-        raise ScenarioError(f"{where}[system]: {exc}") from None
+        raise BadInput(f"{where}[system]: {exc}") from None

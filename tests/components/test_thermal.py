@@ -1,10 +1,10 @@
-"""Temperature-difference profiles over the orbit (components/environment/thermal.py)."""
+"""Temperature-difference profiles over the orbit (components/environment/delta_T_profile.py)."""
 import math
 
 import numpy as np
 import pytest
 
-from components.environment.thermal import TableProfile, thermal_profile
+from components.environment.delta_T_profile import TableProfile, thermal_profile
 
 # 1e5 samples per period: the sampled extremum of a 4.5 K harmonic is off by at most
 # 4.5 * (2 pi / 1e5)^2 / 8 ~ 2e-9 K, far below the 0.01 K tolerance

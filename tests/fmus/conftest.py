@@ -4,7 +4,7 @@ from __future__ import annotations
 import pytest
 from fmi_driver import Driver
 
-from orchestrator.scenario.registry import build_fmus
+from orchestrator.run.fmus import build_fmus
 
 
 @pytest.fixture(scope="session")

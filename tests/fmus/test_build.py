@@ -5,7 +5,8 @@ from fmpy.fmi2 import fmi2Error
 from fmpy.validation import validate_fmu
 
 from fmus.build import is_up_to_date, sources_of
-from orchestrator.scenario.registry import build_fmus, entries
+from orchestrator.run.fmus import build_fmus
+from orchestrator.scenario.registry import entries
 
 NAMES = tuple(entries())
 

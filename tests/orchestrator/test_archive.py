@@ -29,7 +29,7 @@ def _refused(path, limits, *words, extract_to=None):
 
 def test_our_fmus_are_within_the_fmu_limits():
     """The limits admit what we build (65 members, ~1 MB, ratio ≤ 16 : 1)."""
-    from orchestrator.scenario.registry import build_fmus
+    from orchestrator.run.fmus import build_fmus
 
     for path in build_fmus("fmus/dist").values():
         members = archive.check(path, FMU_LIMITS)

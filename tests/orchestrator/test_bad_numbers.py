@@ -54,14 +54,14 @@ def _refused(tmp_path, capsys, text, sets, *words):
     (STATIC, "orbit.altitude=1e200", ("orbit.altitude = 1e+200",)),
     (STATIC, "orbit.altitude=1e10", ("orbit.altitude = 10000000000.0", "must be in (0, ")),
     (STATIC, "orbit.radius=6e6", ("orbit.radius = 6000000.0", "(6378137, 9.25e+08]")),
-    (STATIC, "thermal.delta_T=1e29", ("thermal.delta_T = 1e+29", "[-1000, 1000]")),
+    (STATIC, "delta_T.value=1e29", ("delta_T.value = 1e+29", "[-1000, 1000]")),
     (STATIC, "modes.count=1000000", ("modes.count = 1000000", "[1, 200]")),
     (DYNAMIC, "simulation.step=5e-324", ("simulation.step = 5e-324", ">= 0.001")),
     (DYNAMIC, "simulation.orbits=1e308", ("simulation.orbits = 1e+308",)),
     (DYNAMIC, "simulation.max_iterations=9223372036854775808",
      ("simulation.max_iterations = 9223372036854775808", "integer")),
     (DYNAMIC, "initial.rate_fraction=1e29", ("initial.rate_fraction = 1e+29",)),
-    (DYNAMIC, "thermal.amplitude=1e29", ("thermal.amplitude = 1e+29", "[0, 200]")),
+    (DYNAMIC, "delta_T.amplitude=1e29", ("delta_T.amplitude = 1e+29", "[0, 200]")),
 ])
 def test_a_number_out_of_its_range_is_bad_input(tmp_path, capsys, text, setting, words):
     _refused(tmp_path, capsys, text, [setting], *words)

@@ -114,13 +114,13 @@ def test_ctrl_c_keeps_the_finished_points_serially():
 SIMULATION_SWEEP = """[scenario]
 name = "amplitudes"
 kind = "sweep"
-[thermal]
+[delta_T]
 profile = "paper"
 [simulation]
 orbits = 1.0
 solver = "monolithic"
 [sweep]
-parameter = "thermal.amplitude"
+parameter = "delta_T.amplitude"
 analysis = "simulate"
 values = [0.2, 0.4, 0.6, 0.8, 1.0]
 """
@@ -182,13 +182,13 @@ def test_a_second_ctrl_c_while_the_sweep_stops_keeps_the_finished_points(tmp_pat
 COSIM_SWEEP = f"""[scenario]
 name = "cosim"
 kind = "sweep"
-[thermal]
+[delta_T]
 profile = "paper"
 [simulation]
 orbits = 3.0
 fmu_dir = "{Path(__file__).resolve().parents[2] / 'fmus' / 'dist'}"
 [sweep]
-parameter = "thermal.amplitude"
+parameter = "delta_T.amplitude"
 analysis = "simulate"
 values = [0.5, 1.0, 1.5]
 """

@@ -7,13 +7,12 @@ import numpy as np
 import pytest
 
 from orchestrator.report import induced
+from orchestrator.results import histories
 from orchestrator.engine.cluster import Engine
 from orchestrator.report.reproduce import PAPER_SCENARIOS
-from orchestrator.safety.folders import claimed
-from orchestrator.run.folder import execute
 from orchestrator.report.runlog import RunLog
 from orchestrator.scenario.file import load
-from orchestrator.run.simulate import simulate
+from tests.runs import run_scenario, simulated
 
 MONOLITHIC = "simulation.solver='monolithic'"
 
@@ -23,7 +22,7 @@ def paper(name, *overrides):
 
 
 def history(times, angles):
-    return induced.History(np.asarray(times, float), np.asarray(angles, float))
+    return histories.History(np.asarray(times, float), np.asarray(angles, float))
 
 
 def test_induced_angle_is_the_largest_difference_from_the_run_without_delta_T():
@@ -43,7 +42,7 @@ def test_no_induced_angle_from_a_reference_that_does_not_cover_the_run():
     assert induced.induced(run, history(t[:9], np.zeros((9, 3)))) is None, "stopped early"
     assert induced.induced(run, history(2 * t, np.zeros((10, 3)))) is None, "another step"
     assert induced.induced(run, history(np.append(t, 50.0), np.ones((11, 3)))) == \
-        dict.fromkeys(induced.ANGLES, 1.0), "a longer reference is compared where both ran"
+        dict.fromkeys(induced.AXES, 1.0), "a longer reference is compared where both ran"
 
 
 def test_the_run_without_delta_T_of_fig19b_is_fig19a_and_fig17_has_one():
@@ -65,9 +64,9 @@ def test_fig17_sweep_points_get_induced_angles_against_one_run_without_delta_T(t
     largest angles are the summary's and a run of the point alone gives it to the last
     digit (deterministic) — and the induced angle grows with the amplitude."""
     sweep = paper("fig17_amplitude_sweep_leo", "simulation.orbits=0.02", "sweep.values=[0.5, 1.0]")
-    with Engine(), claimed(tmp_path / "fig17") as folder:
-        summary = execute(sweep, folder)
-    kept = induced.read_histories(tmp_path / "fig17" / induced.HISTORIES, 2)
+    with Engine():
+        summary = run_scenario(sweep, tmp_path / "fig17")
+    kept = histories.read_histories(tmp_path / "fig17" / histories.HISTORIES, 2)
     references = induced.References(tmp_path, {})
     entry = induced.analyse(sweep, summary, tmp_path / "fig17", references)
     assert [p.name for p in (tmp_path / induced.NO_DELTA_T).iterdir()] == \
@@ -76,13 +75,13 @@ def test_fig17_sweep_points_get_induced_angles_against_one_run_without_delta_T(t
     for (_, point), result, history in zip(sweep.sweep_points(), summary["sweep"]["points"],
                                            kept):
         assert history.max_abs() == result["simulate"]["max_abs_rad"]
-        alone = simulate(point, progress=False)
+        alone = simulated(point)
         np.testing.assert_array_equal(history.times, alone.times)
         np.testing.assert_array_equal(
-            history.angles, induced.from_records(alone.times, alone.records).angles)
+            history.angles, histories.from_records(alone.times, alone.records).angles)
     half, full = entry["points"]
     assert 0.0 < half["pitch"] < full["pitch"], entry["points"]
-    assert entry["libration_rad"] == induced.read_timeseries(
+    assert entry["libration_rad"] == histories.read_timeseries(
         tmp_path / entry["reference"] / "timeseries.csv").max_abs()
 
 
@@ -91,23 +90,23 @@ def test_sweep_histories_round_trip_with_gaps(tmp_path):
     None; a missing file (results of an older version) as no history at all."""
     t = 5.0 * np.arange(4)
     kept = [history(t, np.arange(12.0).reshape(4, 3)), None, history(t[:2], np.ones((2, 3)))]
-    path = tmp_path / induced.HISTORIES
-    induced.write_histories(kept, path)
-    back = induced.read_histories(path, 3)
+    path = tmp_path / histories.HISTORIES
+    histories.write_histories(kept, path)
+    back = histories.read_histories(path, 3)
     assert back[1] is None
     for a, b in ((kept[0], back[0]), (kept[2], back[2])):
         np.testing.assert_array_equal(a.times, b.times)
         np.testing.assert_array_equal(a.angles, b.angles)
-    assert induced.read_histories(tmp_path / "absent.npz", 2) == [None, None]
+    assert histories.read_histories(tmp_path / "absent.npz", 2) == [None, None]
 
 
 def test_reference_read_from_timeseries_csv_is_the_run(tmp_path):
     scenario = paper("fig19a_dynamics_leo", MONOLITHIC, "simulation.orbits=0.02")
-    execute(scenario, tmp_path)
-    run = simulate(scenario, progress=False)
-    read = induced.read_timeseries(tmp_path / "timeseries.csv")
+    run_scenario(scenario, tmp_path)
+    run = simulated(scenario)
+    read = histories.read_timeseries(tmp_path / "timeseries.csv")
     np.testing.assert_array_equal(read.times, run.times)
-    np.testing.assert_allclose(read.angles, induced.from_records(run.times, run.records).angles,
+    np.testing.assert_allclose(read.angles, histories.from_records(run.times, run.records).angles,
                                rtol=1e-15, err_msg="timeseries.csv keeps full precision")
 
 
@@ -117,12 +116,12 @@ def test_rates_within_the_bound_keep_the_libration_at_the_bound():
     orbits). 1e-3: halving the rates halved the motion to 3e-4 of its size over 10 orbits
     (every tether taut; the attitude's nonlinearity is of the order of the angle)."""
     nominal = paper("fig19a_dynamics_leo", MONOLITHIC, "simulation.orbits=4")
-    run = simulate(nominal, progress=False)
-    libration = induced.from_records(run.times, run.records).max_abs()
+    run = simulated(nominal)
+    libration = histories.from_records(run.times, run.records).max_abs()
     fraction = induced.rates_within(0.002, nominal.values["initial.rate_fraction"], libration)
     assert fraction == pytest.approx(0.5e-3, rel=0.02), "about half the runs' rates (yaw)"
-    slower = simulate(nominal.with_value("initial.rate_fraction", fraction), progress=False)
-    largest = max(induced.from_records(slower.times, slower.records).max_abs().values())
+    slower = simulated(nominal.with_value("initial.rate_fraction", fraction))
+    largest = max(histories.from_records(slower.times, slower.records).max_abs().values())
     assert largest == pytest.approx(0.002, rel=1e-3)
 
 

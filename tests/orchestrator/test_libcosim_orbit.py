@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from orchestrator.ssp import archive as ssp
-from orchestrator.master.algorithms import algorithm_for
-from orchestrator.run.assembly import observers_for
+from orchestrator.ssp.load import load_archive
+from orchestrator.master.schemes import algorithm_for
+from orchestrator.run.simulation import observers_for
 from orchestrator.master.execution import Master
 from orchestrator.cli import main
 
@@ -39,7 +39,7 @@ class LibcosimStartKept(LibcosimStart):
 
 def run(archive, master_class, settings):
     """``master_class`` on ``archive`` with ``settings`` (``--set``): angles [rad] (3, n)."""
-    prepared = ssp.prepare(archive, settings)
+    prepared = load_archive(archive, settings)
     s = prepared.settings
     try:
         algorithm = algorithm_for(s.algorithm, list(prepared.system.slaves), s.extrapolation,
@@ -47,7 +47,7 @@ def run(archive, master_class, settings):
         result = master_class(prepared.system, algorithm, s.step, 0.0,
                               observers_for(prepared.system, s.fields_every)).run(s.t_end)
     finally:
-        prepared.folder.cleanup()
+        prepared.close()
     return np.array([result.records[f"Attitude.{a}"] for a in ANGLES])
 
 

@@ -7,11 +7,13 @@ import pytest
 from oscillator import MassOne, MassTwo, Probe, SpySlave, Source
 
 from components.attitude.model import Attitude
+from orchestrator.run.fmus import build
 from orchestrator.scenario import registry
 from orchestrator.master.algorithms import GaussSeidel, IterativeGaussSeidel, Jacobi
 from orchestrator.master.execution import Master
 from orchestrator.master.observers import Recorder, SumMonitor
-from orchestrator.master.slaves import FMUSlave, InProcessSlave, SlaveError
+from orchestrator.master.fmu_slave import FMUSlave
+from orchestrator.master.slaves import InProcessSlave, SlaveError
 from orchestrator.master.system import Connection, System, SystemStructureError, split_endpoint
 
 
@@ -220,7 +222,7 @@ def test_sum_monitor_drift():
 
 @pytest.fixture(scope="module")
 def attitude_fmu(tmp_path_factory):
-    return registry.build(registry.entry("Attitude"), tmp_path_factory.mktemp("fmu"))
+    return build(registry.entry("Attitude"), tmp_path_factory.mktemp("fmu"))
 
 
 def drive(slave, steps=10, h=5.0):

@@ -7,12 +7,12 @@ import os
 import pytest
 
 from components.environment.model import Environment
-from components.environment.thermal import MAX_TABLE_BYTES, MAX_TABLE_ROWS
+from components.environment.delta_T_profile import MAX_TABLE_BYTES, MAX_TABLE_ROWS
 from orchestrator.cli import main
 
 SIMULATE = """[scenario]
 kind = "simulate"
-[thermal]
+[delta_T]
 profile = "{profile}"
 [simulation]
 orbits = 0.01
@@ -25,7 +25,7 @@ def _refused(tmp_path, capsys, profile, *words):
     out = tmp_path / "out"
     assert main(["run", str(path), "--out", str(out)]) == 2
     message = capsys.readouterr().err
-    for word in ("thermal.profile", *words):
+    for word in ("delta_T.profile", *words):
         assert word in message, f"{word!r} not in {message!r}"
     assert "array of sample points" not in message
     assert not out.exists(), "bad input must write nothing"

@@ -51,3 +51,20 @@ def test_the_first_step_promises_nothing(clock):
     bar.update(11, 16_000, 55.0)
     second = last_line(stream)
     assert abs(float(second.split("steps/s")[0].split(",")[-1]) - 1000.0) < 1.0, second
+
+
+def test_the_points_bar_forgets_the_cluster_start(monkeypatch):
+    """A sweep whose cluster took 60 s to start, then a point every 2 s: after 10 points the
+    time left is that of 2 s a point (80 s for 40 more), not the 14 s a point of the whole
+    run; before a second point it is unknown, not guessed from the first."""
+    now = [60.0]
+    monkeypatch.setattr(progress.time, "perf_counter", lambda: now[0])
+    stream = io.StringIO()
+    bar = progress.PointsProgress("sweep", 50, stream=stream, every=0.0)
+    bar.update(1, 0)
+    assert "-- s left" in last_line(stream), last_line(stream)
+    for done in range(2, 11):
+        now[0] += 2.0
+        bar.update(done, 0)
+    left = float(last_line(stream).split("s left")[0].split(",")[-1])
+    assert abs(left - 80.0) < 1.0, last_line(stream)

@@ -85,7 +85,7 @@ def full_summaries():
             "simulate": simulate((6.57e-4, 1.28e-3, 3.955e-3)),
             "induced": induced_entry("no_delta_T/fig22_no_delta_T", (1e-6, 6.3e-4, 2e-6))},
         "fig17_amplitude_sweep_leo": {
-            "sweep": sweep("thermal.amplitude", AMPLITUDES, "simulate", fig17_points),
+            "sweep": sweep("delta_T.amplitude", AMPLITUDES, "simulate", fig17_points),
             "induced": induced_entry("no_delta_T/fig17_no_delta_T", points=fig17_induced)},
     }
 
@@ -192,7 +192,7 @@ def test_fig17_shows_what_was_simulated_and_reads_the_trend_on_the_induced_angle
     title, header, rows = next(t for t in tables(full_report)
                                if t[0] == "fig17_amplitude_sweep_leo" and "max slack count"
                                in t[1])
-    assert header[0] == "thermal.amplitude" and not any("[Hz]" in h for h in header)
+    assert header[0] == "delta_T.amplitude" and not any("[Hz]" in h for h in header)
     assert [r[header.index("induced pitch [rad]")] for r in rows] == \
         ["0.0001", "0.0016", "0.0049", "0.01"]
     assert [r[header.index("max slack count")] for r in rows] == ["76", "124", "172", "220"]

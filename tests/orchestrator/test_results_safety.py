@@ -24,7 +24,7 @@ FMU_DIR = REPO / "fmus" / "dist"
 SIMULATE = f"""[scenario]
 kind = "simulate"
 name = "short"
-[thermal]
+[delta_T]
 profile = "paper"
 [simulation]
 orbits = {{orbits}}

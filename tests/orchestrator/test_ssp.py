@@ -21,14 +21,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestrator.run import simulate
-
-from orchestrator.ssp import archive as ssp
-from orchestrator.master.algorithms import algorithm_for
-from orchestrator.run.assembly import observers_for
+from orchestrator.ssp import format as ssp
+from orchestrator.ssp.load import load_archive
+from orchestrator.master.schemes import algorithm_for
+from orchestrator.run.simulation import observers_for
 from orchestrator.master.execution import Master
 from orchestrator.cli import main
 from orchestrator.scenario.file import load
+from tests.runs import simulated
 
 libcosimpy = pytest.importorskip("libcosimpy", reason="libcosimpy (test extra) is not installed")
 from libcosimpy.CosimEnums import CosimVariableType  # noqa: E402
@@ -125,13 +125,13 @@ def test_export_writes_an_ssp_1_0_archive(exported):
 
 def test_exported_ssp_in_libcosim_matches_our_jacobi(exported):
     """libcosim's fixed-step Jacobi = our Jacobi (zoh) from the same t0 state, to 1e-9 rad."""
-    prepared = ssp.prepare(exported, JACOBI)
+    prepared = load_archive(exported, JACOBI)
     s = prepared.settings
     master = LibcosimStart(prepared.system, algorithm_for(s.algorithm, list(prepared.system.slaves),
                                                           s.extrapolation),
                            s.step, 0.0, observers_for(prepared.system, s.fields_every))
     ours = our_angles(master.run(s.t_end))
-    prepared.folder.cleanup()
+    prepared.close()
     steps = ours.shape[1] - 1
     assert steps == 11
     theirs = libcosim_angles(exported, 5.0, steps)
@@ -148,14 +148,14 @@ def test_the_sun_system_runs_in_libcosim_as_in_our_jacobi(tmp_path):
     sets = [x for s in SHORT + JACOBI for x in ("--set", s)]
     assert main(["export-ssp", str(REPO / "scenarios" / "sun" / "leo_pinned.toml"), "-o",
                  str(archive), *sets]) == 0
-    prepared = ssp.prepare(archive, JACOBI)
+    prepared = load_archive(archive, JACOBI)
     assert sorted(prepared.system.slaves) == ["Attitude", "Environment", "Structure", "Thermal"]
     s = prepared.settings
     master = LibcosimStart(prepared.system, algorithm_for(s.algorithm, list(prepared.system.slaves),
                                                           s.extrapolation),
                            s.step, 0.0, observers_for(prepared.system, s.fields_every))
     run = master.run(s.t_end)
-    prepared.folder.cleanup()
+    prepared.close()
     ours = our_angles(run)
     assert np.max(np.abs(run.records["Structure.radiation_torque_y"])) > 50.0, "dawn: 82 N m"
     theirs = libcosim_angles(archive, 5.0, ours.shape[1] - 1)
@@ -167,7 +167,8 @@ def test_the_sun_system_runs_in_libcosim_as_in_our_jacobi(tmp_path):
 def test_our_consistent_start_differs_from_libcosim_only_by_the_t0_defect(exported):
     """With our t0 iteration the angles differ by the unsettled t0 coupling torque of libcosim:
     ~8e-9 rad after 11 steps, < 1e-3 of the angles' size (6e-5 rad)."""
-    ours = our_angles(ssp.run(exported, JACOBI))
+    with load_archive(exported, JACOBI) as plan:
+        ours = our_angles(plan.simulate(progress=False))
     theirs = libcosim_angles(exported, 5.0, ours.shape[1] - 1)
     diff = np.max(np.abs(theirs - ours[:, 1:]))
     assert diff < 1e-3 * np.max(np.abs(ours)), f"{diff:.3e} rad"
@@ -244,11 +245,11 @@ def write_archive(path: Path, ssd: str, members: dict[str, bytes | Path] = ()) -
 
 def hand_archive(path: Path, scenario) -> Path:
     """The SSPS system of ``scenario`` written by hand: our FMUs renamed, one .ssv file."""
-    from orchestrator.scenario.structure import describe
-    from orchestrator.scenario.registry import DEFAULT_CONNECTIONS, build_fmus
+    from orchestrator.run.fmus import build_fmus
+    from orchestrator.scenario.registry import DEFAULT_CONNECTIONS
 
     fmus = build_fmus(FMU_DIR)
-    params = {n: _parameter_xml(v) for n, v in describe(scenario).parameters.items()}
+    params = {n: _parameter_xml(v) for n, v in scenario.structure().parameters.items()}
     links = "".join(f'\n<ssd:Connection startElement="{c.source_slave}" startConnector='
                     f'"{c.source_variable}" endElement="{c.target_slave}" endConnector='
                     f'"{c.target_variable}"/>' for c in DEFAULT_CONNECTIONS)
@@ -271,7 +272,7 @@ def test_hand_written_ssp_runs_like_its_toml_scenario(tmp_path):
     summary = json.loads((out / "summary.json").read_text())["simulate"]
     assert summary["algorithm"] == scenario.values["simulation.algorithm"] == "strong"
     assert summary["steps"] == 11 and summary["complete"]
-    reference = simulate.simulate(scenario, progress=False)
+    reference = simulated(scenario)
     np.testing.assert_allclose(table["time_s"], reference.times, rtol=0, atol=1e-12)
     for a in ANGLES:
         np.testing.assert_allclose(table[f"Attitude.{a}"], reference.records[f"Attitude.{a}"],

@@ -11,7 +11,7 @@ import pytest
 from crafted_zips import copy_zip, patch, write_zip
 from orchestrator.safety.archive import FMU_LIMITS
 from orchestrator.cli import main
-from orchestrator.ssp.archive import SSD_NAME
+from orchestrator.ssp.format import SSD_NAME
 
 REPO = Path(__file__).resolve().parents[2]
 FIG19B = REPO / "scenarios" / "paper" / "fig19b_dynamics_leo_thermal.toml"
@@ -96,7 +96,7 @@ def test_a_slave_failing_to_initialise_writes_a_summary_with_its_error(exported,
     assert rule in capsys.readouterr().err
     summary = json.loads((out / "summary.json").read_text())
     assert summary["complete"] is False and summary["simulate"]["complete"] is False
-    assert "'Structure'" in summary["error"] and rule in summary["error"]
+    assert "Structure failed" in summary["error"] and rule in summary["error"]
     assert summary["simulate"]["steps"] == 0
     assert (out / "timeseries.csv").read_text().count("\n") == 1, "the header only"
     assert sorted(p.name for p in out.iterdir()) == ["summary.json", "timeseries.csv"]

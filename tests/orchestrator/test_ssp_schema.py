@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
-from orchestrator.ssp import archive as ssp
+from orchestrator.ssp import format as ssp
 from orchestrator.cli import main
 
 etree = pytest.importorskip("lxml.etree", reason="lxml (a dependency of fmpy) is missing")

@@ -9,7 +9,8 @@ import pytest
 
 from components.orbit import EARTH_RADIUS
 from orchestrator.cli import main
-from orchestrator.scenario.file import ScenarioError, load
+from orchestrator.safety.errors import BadInput
+from orchestrator.scenario.file import load
 
 # 1.3e-4 m tethers cannot hold the panel at LEO (no stable equilibrium below ~1.39e-4 m); the
 # 2.8e-3 m default holds it with every tether taut at δT = 0, and at δT = −1 K.
@@ -20,7 +21,7 @@ kind = "sweep"
 analysis = "equilibrium"
 [sweep.grid]
 "tethers.diameter" = [1.3e-4, 2.8e-3]
-"thermal.delta_T" = [0.0, -1.0]
+"delta_T.value" = [0.0, -1.0]
 """
 
 
@@ -34,30 +35,30 @@ def test_grid_points_are_the_cartesian_product_first_key_slowest(tmp_path):
     scenario = load(write(tmp_path, GRID))
     points = scenario.sweep_points()
     assert [value for value, _ in points] == [
-        {"tethers.diameter": 1.3e-4, "thermal.delta_T": 0.0},
-        {"tethers.diameter": 1.3e-4, "thermal.delta_T": -1.0},
-        {"tethers.diameter": 2.8e-3, "thermal.delta_T": 0.0},
-        {"tethers.diameter": 2.8e-3, "thermal.delta_T": -1.0}]
+        {"tethers.diameter": 1.3e-4, "delta_T.value": 0.0},
+        {"tethers.diameter": 1.3e-4, "delta_T.value": -1.0},
+        {"tethers.diameter": 2.8e-3, "delta_T.value": 0.0},
+        {"tethers.diameter": 2.8e-3, "delta_T.value": -1.0}]
     for value, point in points:
         physics = point.physics()
         assert physics.params.tether_diameter == value["tethers.diameter"]
-        assert physics.delta_T == value["thermal.delta_T"]
-    assert scenario.sweep_keys() == ["tethers.diameter", "thermal.delta_T"]
+        assert physics.delta_T == value["delta_T.value"]
+    assert scenario.sweep_keys() == ["tethers.diameter", "delta_T.value"]
 
 
 def test_grid_of_altitudes_sets_the_orbit(tmp_path):
-    text = GRID.replace('"thermal.delta_T" = [0.0, -1.0]', '"orbit.altitude" = [5e5, 1e6]')
+    text = GRID.replace('"delta_T.value" = [0.0, -1.0]', '"orbit.altitude" = [5e5, 1e6]')
     radii = [p.physics().orbit.radius for _, p in load(write(tmp_path, text)).sweep_points()]
     assert radii == [EARTH_RADIUS + 5e5, EARTH_RADIUS + 1e6] * 2
 
 
 @pytest.mark.parametrize("replace, expected", [
-    (('"thermal.delta_T" = [0.0, -1.0]', '"thermal.delta_T" = [0.0, "hot"]'),
-     "sweep.grid.thermal.delta_T[1]"),
-    (('"thermal.delta_T" = [0.0, -1.0]', '"thermal.delta_T" = []'), "non-empty array"),
-    (('"thermal.delta_T" = [0.0, -1.0]', '"panel.joints" = ["pinned"]'),
+    (('"delta_T.value" = [0.0, -1.0]', '"delta_T.value" = [0.0, "hot"]'),
+     "sweep.grid.delta_T.value[1]"),
+    (('"delta_T.value" = [0.0, -1.0]', '"delta_T.value" = []'), "non-empty array"),
+    (('"delta_T.value" = [0.0, -1.0]', '"panel.joints" = ["pinned"]'),
      "sweep.grid.panel.joints: expected a numeric key"),
-    (('"thermal.delta_T" = [0.0, -1.0]', '"orbit.altitude" = [5e5]\n"orbit.radius" = [7e6]'),
+    (('"delta_T.value" = [0.0, -1.0]', '"orbit.altitude" = [5e5]\n"orbit.radius" = [7e6]'),
      "give one of them"),
     (('analysis = "equilibrium"', 'analysis = "equilibrium"\nparameter = "orbit.radius"'),
      "give either sweep.grid or sweep.parameter"),
@@ -65,7 +66,7 @@ def test_grid_of_altitudes_sets_the_orbit(tmp_path):
      "-0.001"),
 ])
 def test_bad_grid_names_key_and_value(tmp_path, replace, expected):
-    with pytest.raises(ScenarioError) as err:
+    with pytest.raises(BadInput) as err:
         load(write(tmp_path, GRID.replace(*replace)))
     assert expected in str(err.value), str(err.value)
 
@@ -75,15 +76,15 @@ def test_grid_sweep_table_has_a_column_per_key_and_names_failed_points(tmp_path,
     assert main(["run", str(path), "--out", str(tmp_path / "out"), "--scheduler", "none"]) == 0
     out = tmp_path / "out"
     rows = list(csv.reader(io.StringIO((out / "sweep.csv").read_text())))
-    assert rows[0][:3] == ["tethers.diameter", "thermal.delta_T", "status"]
+    assert rows[0][:3] == ["tethers.diameter", "delta_T.value", "status"]
     assert [r[:2] for r in rows[1:]] == [["0.00013", "0.0"], ["0.00013", "-1.0"],
                                           ["0.0028", "0.0"], ["0.0028", "-1.0"]]
     assert [r[2] == "ok" for r in rows[1:]] == [False, False, True, True], rows
     sweep = json.loads((out / "summary.json").read_text())["sweep"]
-    assert sweep["parameters"] == ["tethers.diameter", "thermal.delta_T"]
-    assert sweep["grid"] == {"tethers.diameter": [1.3e-4, 2.8e-3], "thermal.delta_T": [0.0, -1.0]}
+    assert sweep["parameters"] == ["tethers.diameter", "delta_T.value"]
+    assert sweep["grid"] == {"tethers.diameter": [1.3e-4, 2.8e-3], "delta_T.value": [0.0, -1.0]}
     slack = [p["equilibrium"]["slack_count"] for p in sweep["points"][2:]]
     assert slack[0] == 0 and slack[1] >= slack[0], "δT < 0 lifts the edges off their tethers"
     err = capsys.readouterr().err
-    assert "tethers.diameter = 0.00013, thermal.delta_T = -1.0: no stable equilibrium" in err, err
+    assert "tethers.diameter = 0.00013, delta_T.value = -1.0: no stable equilibrium" in err, err
     assert (out / "sweep.png").stat().st_size > 0

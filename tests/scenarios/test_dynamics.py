@@ -3,13 +3,13 @@ import numpy as np
 import pytest
 
 from orchestrator.scenario.file import load
-from orchestrator.run.simulate import simulate
+from tests.runs import simulated
 
 BASE = """
 [scenario]
 kind = "simulate"
 name = "dynamics_check"
-[thermal]
+[delta_T]
 profile = "{profile}"
 [simulation]
 orbits = {orbits}
@@ -21,8 +21,8 @@ def run(tmp_path, profile="paper", orbits=0.1, **sets):
     path.write_text(BASE.format(profile=profile, orbits=orbits))
     scenario = load(path, [f"{k.replace('__', '.')}={v!r}" if isinstance(v, str)
                            else f"{k.replace('__', '.')}={v}" for k, v in sets.items()])
-    result = simulate(scenario, progress=False)
-    assert result.complete, result.error
+    result = simulated(scenario, progress=False)
+    assert result.result.complete, result.result.error
     return result
 
 
@@ -43,7 +43,7 @@ def test_iterative_cosimulation_equals_the_monolithic_solve(tmp_path, monolithic
     assert np.array_equal(cosim.times, monolithic.times)
     difference = np.max(np.abs(angles(cosim) - angles(monolithic)))
     assert difference < 1e-9, f"co-simulation differs from monolithic by {difference:.3e} rad"
-    assert cosim.max_interface_residual < 1e-8
+    assert cosim.result.max_interface_residual < 1e-8
     assert np.max(monolithic.records["Structure.slack_count"]) > 0, "slack must be exercised"
 
 

@@ -5,16 +5,17 @@ import pytest
 
 from orchestrator.report.reproduce import PAPER_SCENARIOS
 from orchestrator.scenario.file import load
-from orchestrator.run.simulate import simulate, summary
+from orchestrator.results.records import simulation_summary
+from tests.runs import simulated
 
 pytestmark = pytest.mark.slow
 
 
 def run(name, *overrides):
     scenario = load(PAPER_SCENARIOS / f"{name}.toml", list(overrides))
-    result = simulate(scenario, progress=False)
-    assert result.complete, result.error
-    return result, summary(scenario, result)
+    result = simulated(scenario, progress=False)
+    assert result.result.complete, result.result.error
+    return result, simulation_summary(result)
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +26,7 @@ def runs():
         "19a": run("fig19a_dynamics_leo", mono),
         "19b": run("fig19b_dynamics_leo_thermal", mono),
         "22": run("fig22_dynamics_leo_pinned_thermal", mono),
-        "22_no_dT": run("fig22_dynamics_leo_pinned_thermal", mono, 'thermal.profile="constant"'),
+        "22_no_dT": run("fig22_dynamics_leo_pinned_thermal", mono, 'delta_T.profile="constant"'),
     }
 
 
@@ -61,7 +62,7 @@ def test_pinned_panel_keeps_every_tether_taut_and_small_induced_angles(runs):
 def test_induced_angle_grows_with_the_thermal_amplitude():
     """Fig. 17 at three amplitudes: the largest pitch over 10 orbits grows with the amplitude."""
     peaks = [run("fig19b_dynamics_leo_thermal", "simulation.solver=monolithic",
-                 f"thermal.amplitude={a}")[1]["max_abs_rad"]["pitch"] for a in (0.2, 0.6, 1.0)]
+                 f"delta_T.amplitude={a}")[1]["max_abs_rad"]["pitch"] for a in (0.2, 0.6, 1.0)]
     assert peaks[0] < peaks[1] < peaks[2], peaks
 
 

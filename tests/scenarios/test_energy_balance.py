@@ -6,18 +6,18 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.run.assembly import summary
+from orchestrator.results.records import simulation_summary
 from orchestrator.scenario.file import load
-from orchestrator.run.simulate import simulate
+from tests.runs import simulated
 
 PAPER = Path(__file__).resolve().parents[2] / "scenarios" / "paper"
 
 
 def balance(name: str, *sets: str) -> dict:
-    run = simulate(load(PAPER / f"{name}.toml", ["simulation.orbits=1", *sets]),
+    run = simulated(load(PAPER / f"{name}.toml", ["simulation.orbits=1", *sets]),
                    progress=False)
-    assert run.complete
-    return summary(run)["energy_balance"]
+    assert run.result.complete
+    return simulation_summary(run)["energy_balance"]
 
 
 def test_a_smooth_run_balances_work_against_dissipation():

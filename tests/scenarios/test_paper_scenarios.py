@@ -8,7 +8,7 @@ import pytest
 from components.orbit import EARTH_RADIUS, GEO_RADIUS
 from orchestrator.report.published import PUBLISHED
 from orchestrator.report.reproduce import PAPER_SCENARIOS, reproduce
-from orchestrator.run.folder import execute
+from tests.runs import run_scenario
 from orchestrator.scenario.file import load
 
 LEO_RADIUS = EARTH_RADIUS + 500e3
@@ -43,7 +43,7 @@ def test_dynamics_scenarios_run_ten_orbits_from_small_rates(name):
     scenario = load(PAPER_SCENARIOS / f"{name}.toml")
     profile, solver = DYNAMICS[name]
     v = scenario.values
-    assert v["thermal.profile"] == profile and v["simulation.solver"] == solver
+    assert v["delta_T.profile"] == profile and v["simulation.solver"] == solver
     assert v["simulation.orbits"] == 10 and v["simulation.step"] == 5.0
     assert v["initial.rate_fraction"] == 1e-3
     assert "Table 2" in (PAPER_SCENARIOS / f"{name}.toml").read_text()
@@ -83,7 +83,7 @@ def test_default_scenario_equilibrium_carries_the_tidal_load(tmp_path):
     (docs/physics.md), which needs the scenario's orbit rate and masses to reach the physics."""
     scenario = load(PAPER_SCENARIOS.parent / "equilibrium_leo.toml")
     physics = scenario.physics()
-    summary = execute(scenario, tmp_path)
+    summary = run_scenario(scenario, tmp_path)
     p = physics.params
     expected = 3 * physics.orbit.rate ** 2 * p.reduced_mass * p.tether_vertical_length
     total = summary["equilibrium"]["total_tether_force_N"]

@@ -17,7 +17,7 @@ SCENARIO = """
 kind = "simulate"
 name = "short"
 description = "Fig. 19 check"
-[thermal]
+[delta_T]
 profile = "{profile}"
 [simulation]
 orbits = {orbits}
@@ -40,7 +40,7 @@ def scenario(tmp_path):
     ("simulation.step=-5", "simulation.step = -5.0"),
     ("simulation.step=1e6", "longer than the run"),
     ('simulation.attitude_fmu="missing.fmu"', "missing.fmu"),
-    ('thermal.profile="nowhere.csv"', "nowhere.csv"),
+    ('delta_T.profile="nowhere.csv"', "nowhere.csv"),
 ])
 def test_bad_input_exits_2_before_any_step(scenario, tmp_path, capsys, override, named):
     out = tmp_path / "results"
@@ -67,7 +67,7 @@ def test_a_slave_failing_mid_run_keeps_the_results_and_says_where(scenario, tmp_
     table.write_text("true_anomaly_rad,delta_T_K\n0.0,0.0\n0.02,0.0\n0.03,-3e6\n6.0,-3e6\n")
     out = tmp_path / "results"
     code = main(["run", str(scenario()), "--out", str(out),
-                 "--set", f'thermal.profile="{table}"'])
+                 "--set", f'delta_T.profile="{table}"'])
     summary = json.loads((out / "summary.json").read_text())
     assert code == 1
     run = summary["simulate"]

@@ -11,7 +11,7 @@ import pytest
 from components.orbit import CircularOrbit
 from orchestrator.cli import main
 from orchestrator.scenario.file import load
-from orchestrator.run.simulate import simulate
+from tests.runs import simulated
 REPO = Path(__file__).resolve().parents[2]
 FIG19B = REPO / "scenarios" / "paper" / "fig19b_dynamics_leo_thermal.toml"
 ANGLES = ("roll", "pitch", "yaw")
@@ -28,14 +28,14 @@ def test_strong_coupling_is_the_monolithic_solve_over_one_orbit():
     most violent slack changes —, so the angles agree to round-off amplified by the slack
     switching. 1e-9 rad is the issue's bound; measured 5.6e-13. One pass every step; up to 179
     of the 240 tethers slack."""
-    runs = {solver: simulate(load(FIG19B, ["simulation.orbits=1", f"simulation.solver={solver}"]),
+    runs = {solver: simulated(load(FIG19B, ["simulation.orbits=1", f"simulation.solver={solver}"]),
                              progress=False) for solver in ("cosim", "monolithic")}
     strong, mono = runs["cosim"], runs["monolithic"]
-    assert strong.complete and mono.complete
+    assert strong.result.complete and mono.result.complete
     assert strong.result.note is None, "the default system has the pair the scheme couples"
     difference = np.max(np.abs(angles(strong) - angles(mono)))
     assert difference < 1e-9, f"strong coupling vs monolithic: {difference:.3e} rad"
-    assert np.all(strong.iterations == 1)
+    assert np.all(strong.result.iterations == 1)
     assert np.max(mono.records["Structure.slack_count"]) > 120, "slack must be exercised"
 
 
@@ -46,10 +46,10 @@ def test_strong_coupling_converges_at_second_order():
     equations'. Measured 1.7e-7, 4.6e-8, 1.2e-8 rad: order 1.93 (the reference's own h²/64
     error lowers it from 2); bound 2 ± 0.1."""
     orbits = 1400.0 / CircularOrbit.from_altitude(500e3).period    # a whole number of steps
-    sets = [f"simulation.orbits={orbits!r}", "thermal.profile='constant'"]
+    sets = [f"simulation.orbits={orbits!r}", "delta_T.profile='constant'"]
 
     def run(solver, h):
-        return angles(simulate(load(FIG19B, sets + [f"simulation.solver={solver}",
+        return angles(simulated(load(FIG19B, sets + [f"simulation.solver={solver}",
                                                     f"simulation.step={h}"]),
                                progress=False))
 
@@ -89,9 +89,9 @@ def test_the_main_jobs_algorithm_keeps_the_interface_closed(algorithm):
     """The interface residual (the defect relative to each connection's amplitude) of the
     strong scheme stays at its linearisation's 1e-6 over 0.2 orbit of fig19b, the iterative
     one's at its 1e-9 tolerance."""
-    run = simulate(load(FIG19B, ["simulation.orbits=0.2", f"simulation.algorithm={algorithm}"]),
+    run = simulated(load(FIG19B, ["simulation.orbits=0.2", f"simulation.algorithm={algorithm}"]),
                    progress=False)
-    assert run.max_interface_residual < (1e-5 if algorithm == "strong" else 1e-8)
+    assert run.result.max_interface_residual < (1e-5 if algorithm == "strong" else 1e-8)
 
 
 def test_an_attitude_with_shorter_sub_steps_is_iterated_and_said():
@@ -99,7 +99,7 @@ def test_an_attitude_with_shorter_sub_steps_is_iterated_and_said():
     solves it with: every step runs as the iterative scheme, the note counts them, and the
     angles are the iterative algorithm's, bit for bit."""
     sets = ["simulation.orbits=0.02", "simulation.attitude_substep=1.0"]
-    strong, iterative = (simulate(load(FIG19B, sets + [f"simulation.algorithm={a}"]),
+    strong, iterative = (simulated(load(FIG19B, sets + [f"simulation.algorithm={a}"]),
                                   progress=False) for a in ("strong", "iterative"))
     assert "iterated (quasi-Newton) 23 steps whose preview's sub-step was 1.0 s" in \
         strong.result.note

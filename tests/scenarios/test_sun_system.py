@@ -15,11 +15,11 @@ from components.orbit import GEO_RADIUS, CircularOrbit
 from components.structure.params import StructureParams
 from components.structure.radiation_pressure import ALUMINIUM_FACE, CELL_FACE, plate_force
 from orchestrator.scenario import registry
-from orchestrator.run.assembly import summary
+from orchestrator.results.records import simulation_summary
 from orchestrator.cli import main
 from orchestrator.scenario.structure import describe
 from orchestrator.scenario.file import load
-from orchestrator.run.simulate import simulate
+from tests.runs import simulated
 
 REPO = Path(__file__).resolve().parents[2]
 FIG19B = REPO / "scenarios" / "paper" / "fig19b_dynamics_leo_thermal.toml"
@@ -78,12 +78,12 @@ def test_radiation_pressure_pitches_the_system_as_the_rigid_body_integrated_alon
     instead gave 6.0e-3, 3.0e-3, 1.5e-3: the Sun turns by n h a step, the attitude by
     θ̇ h ~ 1e-6 rad). Bound 1e-4. β = 0 keeps roll and yaw at rest (the flat panel's torque is
     along y_B): both under 1e-6 of the pitch."""
-    scenario = load(FIG19B, [f"orbit.radius={GEO_RADIUS!r}", "thermal.profile='constant'",
+    scenario = load(FIG19B, [f"orbit.radius={GEO_RADIUS!r}", "delta_T.profile='constant'",
                              "initial.rate_fraction=0.0", "radiation.pressure='on'",
                              "simulation.orbits=0.5", "simulation.step=20.0",
                              f"system.connections={SUN_LINKS!r}"])
-    run = simulate(scenario, progress=False)
-    assert run.complete and run.result.note is None
+    run = simulated(scenario, progress=False)
+    assert run.result.complete and run.result.note is None
     ours = angles(run)
     reference = rigid_reference(np.asarray(run.times))
     largest = np.max(np.abs(reference[:, 1]))
@@ -96,7 +96,7 @@ def test_radiation_pressure_pitches_the_system_as_the_rigid_body_integrated_alon
 def sun_runs(*sets: str) -> dict:
     """The pin-jointed LEO panel with the Thermal component and the pressure, 0.1 orbit
     (114 steps), through the FMUs (strong coupling) and monolithically."""
-    return {solver: simulate(load(SUN / "leo_pinned.toml", ["simulation.orbits=0.1",
+    return {solver: simulated(load(SUN / "leo_pinned.toml", ["simulation.orbits=0.1",
                                                             f"simulation.solver={solver}",
                                                             *sets]), progress=False)
             for solver in ("cosim", "monolithic")}
@@ -114,7 +114,7 @@ def test_the_radiation_pressure_through_the_fmus_is_the_monolithic_solve():
     test_strong_coupling)."""
     blind = [[f"Attitude.{a}", f"Thermal.{a}"] for a in ANGLES]
     cosim, mono = sun_runs(f"system.disconnect={blind!r}").values()
-    assert cosim.complete and mono.complete and cosim.result.note is None
+    assert cosim.result.complete and mono.result.complete and cosim.result.note is None
     assert np.max(np.abs(angles(cosim) - angles(mono))) < 1e-12
     assert np.max(np.abs(cosim.records["Structure.radiation_torque_y"])) > 500.0
 
@@ -126,7 +126,7 @@ def test_the_sun_scenario_through_the_fmus_follows_the_monolithic_solve(runs):
     step's start, θ̇ h ≈ 5e-6 rad behind —, so δT differs by up to 4.2e-4 K (of a swing of
     10 K) and the angles by 5.7e-9 rad (measured); bound 5e-8 rad."""
     cosim, mono = runs["cosim"], runs["monolithic"]
-    assert cosim.complete and mono.complete and cosim.result.note is None
+    assert cosim.result.complete and mono.result.complete and cosim.result.note is None
     delta_T = cosim.records["Thermal.temperature_difference"]
     assert np.ptp(delta_T) > 5.0, "δT moves by kelvins over the run"
     assert np.max(np.abs(delta_T - mono.records["Thermal.temperature_difference"])) < 1e-3
@@ -140,7 +140,7 @@ def test_the_sun_scenario_keeps_its_energy_balance(runs):
     curve freely at their pins), 4e-10; bound 1e-8 (a whole orbit, with tethers going
     slack inside steps: 1.9e-8)."""
     for solver, run in runs.items():
-        balance = summary(run)["energy_balance"]
+        balance = simulation_summary(run)["energy_balance"]
         assert balance["residual_rel"] < 1e-8, f"{solver}: {balance}"
 
 
@@ -165,11 +165,11 @@ def test_the_sun_machinery_with_the_papers_profile_is_fig19b(paper_thermal):
     fig19b's: δT equal to 1e-14 K (the anomaly through atan2 of the Sun's direction, not
     ν0 + n t), the angles to 1e-9 rad (round-off carried through the slack switching; measured
     below 1e-12)."""
-    sun = simulate(load(SUN / "leo_original.toml", [
+    sun = simulated(load(SUN / "leo_original.toml", [
         "simulation.orbits=1", "radiation.pressure='off'",
         "system.components={Thermal='PaperThermal'}"]), progress=False)
-    paper = simulate(load(FIG19B, ["simulation.orbits=1"]), progress=False)
-    assert sun.complete and paper.complete
+    paper = simulated(load(FIG19B, ["simulation.orbits=1"]), progress=False)
+    assert sun.result.complete and paper.result.complete
     delta_T = sun.records["Thermal.temperature_difference"]
     assert np.max(np.abs(delta_T - paper.records["Environment.temperature_difference"])) < 1e-14
     assert np.ptp(delta_T) > 8.0, "the profile's swing, −5 … +4 K"
@@ -185,7 +185,7 @@ def test_the_original_panel_in_the_sun_has_no_stable_start(tmp_path, capsys):
     kept."""
     out = tmp_path / "original"
     code = main(["run", str(SUN / "leo_original.toml"), "--set", "simulation.orbits=0.01",
-                 "--set", "heat.core_conductance=8.24", "--out", str(out)])
+                 "--set", "heat_balance.core_conductance=8.24", "--out", str(out)])
     assert code == 1
     assert "is a saddle, not a minimum of the potential energy" in capsys.readouterr().err
     assert (out / "summary.json").is_file()
@@ -198,10 +198,10 @@ def test_the_original_panel_in_the_sun_has_no_stable_start(tmp_path, capsys):
     ("radiation.bottom_absorbed_fraction=-0.1", ("radiation.bottom_absorbed_fraction", "[0, 1]")),
     ("sun.beta_angle=2.0", ("sun.beta_angle = 2.0", "must be in")),
     ("sun.beta_angle=-1.6", ("sun.beta_angle = -1.6", "must be in")),
-    ("heat.top_absorptance=-0.1", ("heat.top_absorptance = -0.1", "[0, 1]")),
-    ("heat.bottom_emissivity=-0.5", ("heat.bottom_emissivity = -0.5", "(0, 1]")),
-    ("heat.core_conductance=0.0", ("heat.core_conductance = 0.0", "must be > 0")),
-    ("heat.core_conductance=-3.0", ("heat.core_conductance = -3.0", "must be > 0")),
+    ("heat_balance.top_absorptance=-0.1", ("heat_balance.top_absorptance = -0.1", "[0, 1]")),
+    ("heat_balance.bottom_emissivity=-0.5", ("heat_balance.bottom_emissivity = -0.5", "(0, 1]")),
+    ("heat_balance.core_conductance=0.0", ("heat_balance.core_conductance = 0.0", "must be > 0")),
+    ("heat_balance.core_conductance=-3.0", ("heat_balance.core_conductance = -3.0", "must be > 0")),
     ("system.preset='moon'", ("system.preset = 'moon'", "paper, sun")),
     # a rule only the component's constructor knows, checked when the scenario is validated
     ("system.parameters={Attitude={Ixx=0.0}}", ("Ixx = 0.0 kg m2", "must be > 0")),

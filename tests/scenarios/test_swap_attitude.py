@@ -11,9 +11,9 @@ import pytest
 
 from components.orbit import CircularOrbit
 from components.structure.params import StructureParams
-from orchestrator.scenario.registry import build_fmus
+from orchestrator.run.fmus import build_fmus
 from orchestrator.scenario.file import load
-from orchestrator.run.simulate import simulate
+from tests.runs import simulated
 
 SCENARIO = "scenarios/paper/fig19b_dynamics_leo_thermal.toml"
 ORBITS = 0.1
@@ -31,8 +31,8 @@ def run(fmus, attitude_fmu=None, orbits=ORBITS, *extra):
             *extra]
     if attitude_fmu is not None:
         sets.append(f"simulation.attitude_fmu={str(attitude_fmu)!r}")
-    result = simulate(load(SCENARIO, sets), progress=False)
-    assert result.complete, result.error
+    result = simulated(load(SCENARIO, sets), progress=False)
+    assert result.result.complete, result.result.error
     return result
 
 
@@ -60,7 +60,7 @@ def test_swapped_attitude_fmu_follows_the_default_trajectory(fmus):
     default = run(fmus)
     swapped = run(fmus, fmus["AttitudeQuaternion"])
     assert np.array_equal(default.times, swapped.times), "the same communication grid"
-    assert swapped.max_interface_residual < 1e-8, "the coupling converged with the variant"
+    assert swapped.result.max_interface_residual < 1e-8, "the coupling converged with the variant"
     motion = np.abs(angles(default)).max()
     bound = 2 * newmark_phase_error_bound(motion, default.times[-1])
     difference = np.abs(angles(swapped) - angles(default)).max(axis=0)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from components.environment.thermal import PaperProfile
+from components.environment.delta_T_profile import PaperProfile
 from components.ports import Port, PortedComponent, pick
 
 _AXES = ("roll", "pitch", "yaw")

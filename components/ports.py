@@ -73,6 +73,10 @@ INTEGER = Range(-2.0 ** 31, 2.0 ** 31 - 1)
 # cap admits (the highest frequency grows as elements_per_subpanel²); shorter sub-steps add
 # only work (5e-324 s asked for 10^324 of them).
 SUBSTEP = Range(1e-3)
+# Sub-steps of a component's integrator per communication step: the Attitude sub-steps to cut
+# its Newmark error over an orbit (1 s against the 5 s step makes it 25 × smaller); past 1000
+# sub-steps a step that error is at round-off and only the work grows.
+MAX_SUBSTEPS_PER_STEP = 1000
 
 
 @dataclass(frozen=True)
@@ -239,6 +243,8 @@ class PortedComponent(abc.ABC):
     """
 
     PORTS: ClassVar[tuple[Port, ...]] = ()
+    # the longest sub-step of the component's integrator [s]; None: it takes a step whole
+    max_substep: float | None = None
 
     def __init__(self, **parameters: Any):
         self.parameters = self._checked("parameter", parameters, fill=True)

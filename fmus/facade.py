@@ -17,7 +17,9 @@ state machine is ``fmus.phases``; a call out of it is an error):
   it when an input of ``initial_inputs`` (those the initial state is built from) changed
   between ``exitInitializationMode`` and the first ``doStep``: a master of another tool that
   zeroed the orbit rate before initialisation still starts from the right state;
-- ``doStep`` hands the model the inputs set since the last step and calls ``step(t, h)``; a
+- ``doStep`` checks its communication point and step size (finite, from the start time on,
+  at most 1000 of the model's sub-steps: ``fmus.phases.check_step``), hands the model the
+  inputs set since the last step and calls ``step(t, h)``; a
   get after it computes the outputs it asks for (``outputs(names)``), once per step. Inputs
   set at a communication point act over the next step only (no direct feedthrough).
 
@@ -253,8 +255,10 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
         (logged: the binary returns fmi2Error)."""
         try:
             phases.check("fmi2DoStep", self.phase)
+            phases.check_step(current_time, step_size, self.start_time)
             if self._first_step:
                 self._restart_changed(current_time)
+            phases.check_substeps(step_size, self.model.max_substep)
             if self._pending:
                 self.model.set_inputs(**self._pending)
                 self._pending.clear()

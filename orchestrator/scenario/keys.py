@@ -8,8 +8,8 @@ import re
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from components.ports import (AT_LEAST_ONE, MAGNITUDE_LIMIT, NONNEGATIVE, POSITIVE, SUBSTEP,
-                              Port, Range)
+from components.ports import (AT_LEAST_ONE, MAGNITUDE_LIMIT, MAX_SUBSTEPS_PER_STEP,
+                              NONNEGATIVE, POSITIVE, SUBSTEP, Port, Range)
 from orchestrator.safety.caps import MAX_SWEEP_POINTS, MAX_TEXT_CHARS
 
 Rule = Callable[[Any], "str | None"]
@@ -24,10 +24,6 @@ def in_range(interval: Range) -> Rule:
 positive, nonnegative, at_least_one, substep = (in_range(r) for r in (
     POSITIVE, NONNEGATIVE, AT_LEAST_ONE, SUBSTEP))
 INT64 = Range(-2 ** 63, 2 ** 63 - 1)   # the integers numpy holds (counts, indices)
-# Sub-steps of a component's integrator per communication step: the Attitude sub-steps to cut
-# its Newmark error over an orbit (1 s against the 5 s step makes it 25 × smaller); past 1000
-# sub-steps a step that error is at round-off and only the work grows.
-MAX_SUBSTEPS_PER_STEP = 1000
 
 
 def substep_complaint(substep: float, step: float) -> str | None:

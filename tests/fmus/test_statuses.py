@@ -150,3 +150,46 @@ def test_exit_initialization_with_zeroed_inputs_is_a_warning(fresh):
     assert logged(d, "orbit_rate = 0.0", "starts at the first fmi2DoStep")
     assert d.raw("fmi2DoStep", 0.0, 5.0, fmi2True) == fmi2Error, "still 0 at the first step"
     assert logged(d, "could not be initialised at t = 0.0 s", "orbit_rate = 0.0")
+
+
+# Inputs that start each FMU at fmi2ExitInitializationMode (the others start from defaults).
+STARTS = {"Thermal": {"sun_x": -0.6, "sun_z": -0.8, "pitch": 0.1, "orbit_radius": 6878.137e3,
+                      "orbit_rate": 1.1068e-3}}
+NAN, INF = float("nan"), float("inf")
+BAD_STEPS = [  # (currentCommunicationPoint [s], communicationStepSize [s], what the log says)
+    (0.0, 1e308, "communicationStepSize = 1e+308 s from t = 0.0 s: the step must end by 1e+30"),
+    (0.0, NAN, "communicationStepSize = nan s: must be finite and > 0"),
+    (0.0, INF, "communicationStepSize = inf s: must be finite and > 0"),
+    (0.0, 0.0, "communicationStepSize = 0.0 s: must be finite and > 0"),
+    (0.0, -5.0, "communicationStepSize = -5.0 s: must be finite and > 0"),
+    (NAN, 5.0, "currentCommunicationPoint = nan s: must be finite, not before the start"),
+    (-INF, 5.0, "currentCommunicationPoint = -inf s"),
+    (-10.0, 5.0, "currentCommunicationPoint = -10.0 s: must be finite, not before the start "
+                 "time 0.0 s"),
+    (1e20, 1e-6, "communicationStepSize = 1e-06 s is below the resolution of t = 1e+20 s"),
+]
+
+
+@pytest.mark.parametrize("name", ["Structure", "Environment", "Attitude", "AttitudeQuaternion",
+                                  "Thermal"])
+def test_every_step_size_and_communication_point_is_checked(fresh, name):
+    """One check in the facade for every FMU: h = 1e308 hung the Structure and the quaternion
+    Attitude (2e307 sub-steps), the Environment returned fmi2OK for it and, with the Attitude,
+    for a NaN communication point. Each bad call is fmi2Error naming the value, and a rollback
+    makes the instance step again."""
+    d = initialised(fresh(name), **STARTS.get(name, {}))
+    saved = d.fmu.getFMUstate()
+    for t, h, message in BAD_STEPS:
+        assert d.raw("fmi2DoStep", t, h, fmi2True) == fmi2Error, (t, h)
+        assert logged(d, f"doStep at t = {t!r} s failed: {message}"), (t, h, d.log[-1:])
+        d.fmu.setFMUstate(saved)
+    status = d.raw("fmi2DoStep", 0.0, 1e6, fmi2True)
+    if name == "Environment":     # it takes a step whole: any length is one step
+        assert status == fmi2OK
+    else:
+        assert status == fmi2Error
+        assert logged(d, "communicationStepSize = 1000000.0 s is more than 1000 sub-steps of "
+                         "max_substep = ")
+        d.fmu.setFMUstate(saved)
+        assert d.raw("fmi2DoStep", 0.0, 5.0, fmi2True) == fmi2OK
+    d.fmu.freeFMUstate(saved)

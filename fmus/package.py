@@ -6,14 +6,15 @@ pythonfmu's zip is rewritten once (``finish``):
 - ``binaries/linux64/<id>.so`` becomes ``<id>_pythonfmu.so`` and our compiled layer
   (``fmus.native``) takes its name; the win64 binary stays pythonfmu's;
 - ``resources/runtime.json`` (read by ``fmus.host`` when the FMU loads): the build Python's
-  version and site-packages and the SHA-256 of the bundled ``components`` package.
+  version and site-packages and the SHA-256 of the bundled ``components`` package; and, for a
+  person checking a machine, the Python our binary starts in a host without one
+  (``fmus.native.BuildPython``, pinned in the binary).
 """
 from __future__ import annotations
 
 import hashlib
 import json
 import site
-import sys
 import tempfile
 import zipfile
 from pathlib import Path
@@ -21,7 +22,7 @@ from pathlib import Path
 from components.ports import Port
 from fmus.host import PACKAGE, RUNTIME_FILE
 from fmus.model_description import MODEL_DESCRIPTION, patched
-from fmus.native import compile_shim, real_binary_name
+from fmus.native import BuildPython, compile_shim, real_binary_name
 
 LINUX = "binaries/linux64"
 
@@ -37,9 +38,13 @@ def package_hash(entries: dict[str, bytes]) -> str:
 
 def runtime_json(entries: dict[str, bytes]) -> bytes:
     """``resources/runtime.json`` of an FMU whose other members are ``entries``."""
-    return json.dumps({"python_version": "%d.%d" % sys.version_info[:2],
+    python = BuildPython.running()
+    return json.dumps({"python_version": python.version,
                        "site_packages": site.getsitepackages(),
-                       "package_hash": package_hash(entries)}, indent=1).encode()
+                       "package_hash": package_hash(entries),
+                       "python_executable": python.executable,
+                       "python_stdlib": python.stdlib,
+                       "libpython": python.libpython}, indent=1).encode()
 
 
 def finish(fmu: Path, model_identifier: str, ports: tuple[Port, ...],

@@ -1,14 +1,26 @@
 /* The linux64 binary of our FMUs: a thin FMI 2.0 co-simulation layer in front of pythonfmu's.
  *
  * Compiled by fmus/native.py once per FMU with -DMODEL_IDENTIFIER="..." (the FMU's model
- * identifier), -DLIBPYTHON="..." (the shared libpython of the Python the FMU was built with)
- * and -DREAL_BINARY="..." (the file name of pythonfmu's binary beside this one). It does five
+ * identifier), the Python the FMU was built with (-DPYTHON_EXECUTABLE, -DPYTHON_STDLIB, its
+ * standard library's folder, -DLIBPYTHON, its shared library, -DPYTHON_VERSION) and
+ * -DREAL_BINARY="..." (the file name of pythonfmu's binary beside this one). It does six
  * things pythonfmu 0.7's C++ layer does not:
  *
  * 1. A host that does not embed Python can load the FMU: at the first fmi2Instantiate, when
  *    no Python is in the process (Py_IsInitialized is not a global symbol), LIBPYTHON is
  *    loaded RTLD_GLOBAL, so that pythonfmu's binary and every extension module (numpy, …)
- *    find the interpreter's symbols even when the host opened this file RTLD_LOCAL.
+ *    find the interpreter's symbols even when the host opened this file RTLD_LOCAL, and the
+ *    interpreter is told it is PYTHON_EXECUTABLE (Py_SetProgramName) before pythonfmu starts
+ *    it: it takes that Python's standard library and, for a venv, its site-packages. Left to
+ *    itself it looked for "python3" on the host's PATH and, with PATH=/usr/bin:/bin and a
+ *    build Python from pyenv, took Debian's standard library ("No module named 'math'").
+ * 6. A failure to start names its cause at the error level and on stderr (a host such as
+ *    Ecos shows the FMI log only at debug level): which Python the FMU looked for, what it
+ *    found and the one-line fix. fmi2Instantiate then returns NULL, and a host that ignores
+ *    that and calls on (Ecos 0.7.2 does) gets fmi2Error from every call, with NaN for every
+ *    Real, 0 for every Integer and Boolean and an empty string for every String: never a
+ *    NULL string to crash on (the host's strlen), nor a value left as the host had it. Every
+ *    get of a live instance fills its values the same way before pythonfmu answers.
  * 2. Honest statuses: pythonfmu returns fmi2OK whatever the Python side logged. Here every
  *    call returns the worst of pythonfmu's status and the statuses logged during the call, so
  *    a call whose Python side logged an error returns fmi2Error. pythonfmu runs with its
@@ -35,6 +47,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
+#include <wchar.h>
 
 #include "fmi2Functions.h"
 
@@ -51,6 +65,7 @@ typedef struct Instance {
     char* name;
     int logging_on;
     fmi2Status worst;                  /* worst status logged during the current call */
+    char reason[2048];                 /* the last message of status error or worse */
     struct Instance* next;
 } Instance;
 
@@ -72,9 +87,73 @@ static struct {
 
 static pthread_once_t load_once = PTHREAD_ONCE_INIT;
 static pthread_once_t import_once = PTHREAD_ONCE_INIT;
-static char load_error[1024];          /* empty when pythonfmu's binary is loaded */
+static char load_error[4096];          /* empty when pythonfmu's binary is loaded */
 static pthread_mutex_t live_lock = PTHREAD_MUTEX_INITIALIZER;
 static Instance* live;                 /* every instance not yet freed */
+static int embedded;                   /* 1: this FMU started the build's Python (no host one) */
+static char last_failure[4096];        /* why the last fmi2Instantiate returned NULL */
+static fmi2CallbackFunctions failed_host;   /* ... and the callbacks it was given */
+
+#define LOOKED_FOR "this FMU runs in the Python it was built with when its host has none: " \
+    "Python " PYTHON_VERSION ", " PYTHON_EXECUTABLE " (standard library " PYTHON_STDLIB ")"
+#define FIX_PYTHON "rebuild the FMUs on this machine with a Python >= 3.11 that has numpy, " \
+    "scipy and numba (ssps fmus build), or restore " PYTHON_EXECUTABLE
+#define FIX_PACKAGES "if a module is missing: " PYTHON_EXECUTABLE " -m pip install numpy " \
+    "scipy numba"
+#define FIX_HOST "if a module is missing: install numpy, scipy and numba into the host's Python"
+
+/* The first python3 on the host's PATH into ``out`` (what an interpreter left to itself
+ * takes), or "none". */
+static void python_on_path(char* out, size_t room)
+{
+    const char* path = getenv("PATH");
+    snprintf(out, room, "none");
+    while (path && *path) {
+        size_t n = strcspn(path, ":");
+        char candidate[4200];
+        snprintf(candidate, sizeof candidate, "%.*s/python3", (int)n, path);
+        if (n && access(candidate, X_OK) == 0) {
+            snprintf(out, room, "%s", candidate);
+            return;
+        }
+        path += n + (path[n] == ':');
+    }
+}
+
+/* load_error := what is looked for, ``found`` and the fix; returns 0. */
+static int python_unusable(const char* found)
+{
+    char on_path[4200];
+    python_on_path(on_path, sizeof on_path);
+    snprintf(load_error, sizeof load_error, LOOKED_FOR "; found: %s (the first python3 on "
+             "PATH, %s, is not used). Fix: " FIX_PYTHON, found, on_path);
+    return 0;
+}
+
+/* Load the build's libpython and name its executable to it before pythonfmu starts it (see
+ * the header, 1); 0 with load_error set when that Python is not there. */
+static int start_build_python(void)
+{
+    char found[4400];
+    void* lib;
+    if (access(PYTHON_EXECUTABLE, X_OK) != 0)
+        return python_unusable(PYTHON_EXECUTABLE " is not there or not executable");
+    if (access(PYTHON_STDLIB "/os.py", R_OK) != 0)
+        return python_unusable("no standard library (no " PYTHON_STDLIB "/os.py)");
+    if (!(lib = dlopen(LIBPYTHON, RTLD_NOW | RTLD_GLOBAL))) {
+        snprintf(found, sizeof found, "cannot load %s: %s", LIBPYTHON, dlerror());
+        return python_unusable(found);
+    }
+    wchar_t* (*decode)(const char*, size_t*) =
+        (wchar_t * (*)(const char*, size_t*))dlsym(lib, "Py_DecodeLocale");
+    void (*set_name)(const wchar_t*) = (void (*)(const wchar_t*))dlsym(lib, "Py_SetProgramName");
+    wchar_t* name = decode ? decode(PYTHON_EXECUTABLE, NULL) : NULL;   /* Python keeps it */
+    if (!set_name || !name)
+        return python_unusable(LIBPYTHON " has no Py_SetProgramName or Py_DecodeLocale");
+    set_name(name);
+    embedded = 1;
+    return 1;
+}
 
 /* pythonfmu's binary as another FMU of ours loaded it already, or NULL. Each copy starts a
  * thread at its first instantiation that is joined only at exit; a host that extracts every
@@ -100,11 +179,8 @@ static void load_real(void)
     Dl_info self;
     char path[4096];
     void* lib;
-    if (!dlsym(RTLD_DEFAULT, "Py_IsInitialized") && !dlopen(LIBPYTHON, RTLD_NOW | RTLD_GLOBAL)) {
-        snprintf(load_error, sizeof load_error, "cannot load the Python this FMU needs (%s): %s",
-                 LIBPYTHON, dlerror());
+    if (!dlsym(RTLD_DEFAULT, "Py_IsInitialized") && !start_build_python())
         return;
-    }
     if (!dladdr((void*)&load_real, &self) || !self.dli_fname) {
         snprintf(load_error, sizeof load_error, "cannot find the FMU's binaries folder");
         return;
@@ -227,6 +303,8 @@ static void tell(Instance* w, fmi2Status status, fmi2String category, fmi2String
 {
     if (status > w->worst)
         w->worst = status;
+    if (status >= fmi2Error)
+        snprintf(w->reason, sizeof w->reason, "%s", message);
     if (w->host.logger && (status != fmi2OK || w->logging_on))
         w->host.logger(w->host.componentEnvironment, w->name, status,
                        category ? category : "", "%s", message);
@@ -255,6 +333,51 @@ static Instance* enter(fmi2Component c)
 static fmi2Status leave(Instance* w, fmi2Status status)
 {
     return status > w->worst ? status : w->worst;
+}
+
+/* fmi2Error for a call ``f`` on ``c``, not a live instance: said once per process, at the
+ * error level to the host of the last failed fmi2Instantiate and on stderr (the header, 6). */
+static fmi2Status dead(fmi2Component c, const char* f)
+{
+    static int said;
+    char message[4600];
+    if (__atomic_exchange_n(&said, 1, __ATOMIC_SEQ_CST))
+        return fmi2Error;
+    snprintf(message, sizeof message, "%s on %s, which is not an instance of this FMU "
+             "(fmi2Instantiate returned NULL, or it was freed): this and every such call "
+             "return fmi2Error, gets NaN, 0 or empty strings%s%s", f, c ? "a pointer" : "NULL",
+             last_failure[0] ? ". fmi2Instantiate failed: " : "", last_failure);
+    fprintf(stderr, MODEL_IDENTIFIER ": %s\n", message);
+    if (failed_host.logger)
+        failed_host.logger(failed_host.componentEnvironment, MODEL_IDENTIFIER, fmi2Error,
+                           "logStatusError", "%s", message);
+    return fmi2Error;
+}
+
+/* pythonfmu could not instantiate: its reason (logged already) told again with the Python it
+ * ran in and the fix (the header, 6). */
+static void model_failed(Instance* w)
+{
+    char message[sizeof w->reason + 600];
+    snprintf(message, sizeof message, "the model could not start in %s: %s. Fix: %s",
+             embedded ? "the Python this FMU started (" PYTHON_VERSION ", " PYTHON_EXECUTABLE ")"
+                      : "the host's Python (this process's interpreter)",
+             w->reason[0] ? w->reason : "(no message)", embedded ? FIX_PACKAGES : FIX_HOST);
+    for (char* at = message; *at; at++)
+        if (*at == '\n' || *at == '\r')
+            *at = ' ';                 /* one line: Python's messages span several */
+    tell(w, fmi2Error, "logStatusError", message);
+}
+
+/* ``w`` could not be instantiated: its reason on stderr too, kept for ``dead``. */
+static void failed_to_start(Instance* w)
+{
+    pthread_mutex_lock(&live_lock);
+    snprintf(last_failure, sizeof last_failure, "%s", w->reason);
+    failed_host = w->host;
+    pthread_mutex_unlock(&live_lock);
+    fprintf(stderr, MODEL_IDENTIFIER ": fmi2Instantiate of '%s' failed: %s\n", w->name,
+            w->reason);
 }
 
 const char* fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
@@ -290,7 +413,11 @@ static fmi2Component instantiate_pythonfmu(Instance* w, fmi2Type fmuType, fmi2St
     pthread_mutex_unlock(&live_lock);
     pthread_once(&import_once, import_script_first);
     pythonfmu_uri(folder, uri, sizeof uri);
-    return real.fmi2Instantiate(w->name, fmuType, fmuGUID, uri, &w->relay, visible, fmi2True);
+    fmi2Component inner = real.fmi2Instantiate(w->name, fmuType, fmuGUID, uri, &w->relay,
+                                               visible, fmi2True);
+    if (!inner)
+        model_failed(w);
+    return inner;
 }
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
@@ -309,6 +436,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     w->logging_on = loggingOn;
     w->inner = instantiate_pythonfmu(w, fmuType, fmuGUID, fmuResourceLocation, visible);
     if (!w->inner) {
+        failed_to_start(w);
         free(w->name);
         free(w);
         return NULL;
@@ -346,7 +474,7 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
     (void)nCategories;
     (void)categories;
     if (!w)
-        return fmi2Error;
+        return dead(c, "fmi2SetDebugLogging");
     w->logging_on = loggingOn;
     return fmi2OK;
 }
@@ -357,8 +485,20 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
     {                                                                                          \
         Instance* w = enter(c);                                                                \
         if (!w)                                                                                \
-            return fmi2Error;                                                                  \
+            return dead(c, #f);                                                                \
         return leave(w, real.f args);                                                          \
+    }
+
+/* A get: every value filled with ``blank`` first, so that no failure leaves one unset. */
+#define GET(f, type, blank)                                                                    \
+    fmi2Status f(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, type value[])    \
+    {                                                                                          \
+        Instance* w = enter(c);                                                                \
+        for (size_t i = 0; value && i < nvr; i++)                                              \
+            value[i] = blank;                                                                  \
+        if (!w)                                                                                \
+            return dead(c, #f);                                                                \
+        return leave(w, real.f(w->inner, vr, nvr, value));                                     \
     }
 
 FORWARD(fmi2SetupExperiment, (fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
@@ -368,14 +508,10 @@ FORWARD(fmi2EnterInitializationMode, (fmi2Component c), (w->inner))
 FORWARD(fmi2ExitInitializationMode, (fmi2Component c), (w->inner))
 FORWARD(fmi2Terminate, (fmi2Component c), (w->inner))
 FORWARD(fmi2Reset, (fmi2Component c), (w->inner))
-FORWARD(fmi2GetReal, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-        fmi2Real value[]), (w->inner, vr, nvr, value))
-FORWARD(fmi2GetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-        fmi2Integer value[]), (w->inner, vr, nvr, value))
-FORWARD(fmi2GetBoolean, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-        fmi2Boolean value[]), (w->inner, vr, nvr, value))
-FORWARD(fmi2GetString, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-        fmi2String value[]), (w->inner, vr, nvr, value))
+GET(fmi2GetReal, fmi2Real, __builtin_nan(""))
+GET(fmi2GetInteger, fmi2Integer, 0)
+GET(fmi2GetBoolean, fmi2Boolean, fmi2False)
+GET(fmi2GetString, fmi2String, "")
 FORWARD(fmi2SetReal, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
         const fmi2Real value[]), (w->inner, vr, nvr, value))
 FORWARD(fmi2SetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
@@ -401,7 +537,7 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_
     Instance* w = enter(c);
     size_t payload = 0;
     if (!w)
-        return fmi2Error;
+        return dead(c, "fmi2SerializedFMUstateSize");
     fmi2Status status = leave(w, real.fmi2SerializedFMUstateSize(w->inner, state, &payload));
     *size = payload + STATE_HEADER;
     return status;
@@ -426,7 +562,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte b
 {
     Instance* w = enter(c);
     if (!w)
-        return fmi2Error;
+        return dead(c, "fmi2SerializeFMUstate");
     if (size < STATE_HEADER) {
         tell(w, fmi2Error, "logStatusError", "fmi2SerializeFMUstate: the buffer is smaller "
              "than the state header: pass the size of fmi2SerializedFMUstateSize");
@@ -469,7 +605,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
     char why[256], message[320];
     Instance* w = enter(c);
     if (!w)
-        return fmi2Error;
+        return dead(c, "fmi2DeSerializeFMUstate");
     if (foreign_state(bytes, size, why, sizeof why)) {
         snprintf(message, sizeof message, "fmi2DeSerializeFMUstate: %s", why);
         tell(w, fmi2Error, "logStatusError", message);
@@ -484,8 +620,9 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
     fmi2Status f params                                                                        \
     {                                                                                          \
         Instance* w = enter(c);                                                                \
-        if (w)                                                                                 \
-            tell(w, fmi2Error, "logStatusError", #f " is not supported by this FMU");          \
+        if (!w)                                                                                \
+            return dead(c, #f);                                                                \
+        tell(w, fmi2Error, "logStatusError", #f " is not supported by this FMU");              \
         return fmi2Error;                                                                      \
     }
 

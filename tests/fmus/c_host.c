@@ -2,10 +2,13 @@
  * load an FMU: dlopen(RTLD_NOW | RTLD_LOCAL), instantiate, setup, initialise, N steps, get,
  * terminate, free. Compiled by tests/fmus/test_c_host.py.
  *
- * usage: c_host BINARY RESOURCE_URI GUID STEP_S STEPS VR=VALUE... -- VR...
+ * usage: c_host [-k] BINARY RESOURCE_URI GUID STEP_S STEPS VR=VALUE... -- VR...
  *   sets the Real VR=VALUE pairs in initialization mode, then after every step prints the
  *   Real outputs VR... as one line of %.17g numbers. Exit 0 when every call returned fmi2OK,
  *   else 1 naming the call. FMU log messages go to stderr.
+ *   -k: keep going, as a host that ignores statuses (Ecos 0.7.2 ignores even a NULL from
+ *   fmi2Instantiate): every call is made whatever the last returned, and after each step the
+ *   same VR... are read with fmi2GetString too and printed as a line "strings: s|s|...".
  */
 #include <dlfcn.h>
 #include <stdarg.h>
@@ -39,10 +42,14 @@ static void* bind(const char* name)
     return f;
 }
 
+static int keep_going, failed;
+
 #define CHECK(call)                                                                           \
     if ((call) != fmi2OK) {                                                                   \
         fprintf(stderr, "c_host: %s did not return fmi2OK\n", #call);                        \
-        return 1;                                                                             \
+        failed = 1;                                                                           \
+        if (!keep_going)                                                                      \
+            return 1;                                                                         \
     }
 
 int main(int argc, char** argv)
@@ -50,7 +57,13 @@ int main(int argc, char** argv)
     fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
     fmi2ValueReference vr[512];
     fmi2Real value[512];
+    fmi2String text[512];
     int n_set = 0, n_out = 0, i = 6;
+    if (argc > 1 && strcmp(argv[1], "-k") == 0) {
+        keep_going = 1;
+        argv++;
+        argc--;
+    }
     if (argc < 6)
         return fprintf(stderr, "usage: see the source\n"), 2;
     lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
@@ -62,6 +75,7 @@ int main(int argc, char** argv)
     fmi2ExitInitializationModeTYPE* leave = bind("fmi2ExitInitializationMode");
     fmi2SetRealTYPE* set_real = bind("fmi2SetReal");
     fmi2GetRealTYPE* get_real = bind("fmi2GetReal");
+    fmi2GetStringTYPE* get_string = bind("fmi2GetString");
     fmi2DoStepTYPE* do_step = bind("fmi2DoStep");
     fmi2TerminateTYPE* terminate = bind("fmi2Terminate");
     fmi2FreeInstanceTYPE* free_instance = bind("fmi2FreeInstance");
@@ -70,8 +84,12 @@ int main(int argc, char** argv)
 
     fmi2Component c = instantiate("c_host", fmi2CoSimulation, argv[3], argv[2], &callbacks,
                                   fmi2False, fmi2False);
-    if (!c)
-        return fprintf(stderr, "c_host: fmi2Instantiate returned NULL\n"), 1;
+    if (!c) {
+        fprintf(stderr, "c_host: fmi2Instantiate returned NULL\n");
+        failed = 1;
+        if (!keep_going)
+            return 1;
+    }
     CHECK(setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
     CHECK(enter(c));
     for (; i < argc && strcmp(argv[i], "--") != 0; i++, n_set++) {
@@ -92,8 +110,15 @@ int main(int argc, char** argv)
         for (int j = 0; j < n_out; j++)
             printf(j ? " %.17g" : "%.17g", value[j]);
         printf("\n");
+        if (keep_going) {
+            get_string(c, vr, (size_t)n_out, text);
+            printf("strings:");
+            for (int j = 0; j < n_out; j++)
+                printf(j ? "|%s" : " %s", text[j]);
+            printf("\n");
+        }
     }
     CHECK(terminate(c));
     free_instance(c);
-    return 0;
+    return failed;
 }

@@ -9,6 +9,8 @@ state machine forbids (a fixed parameter after initialisation, anything after
 """
 from __future__ import annotations
 
+import math
+
 from pythonfmu import Integer, Real, String
 
 from fmus import phases
@@ -41,7 +43,7 @@ class VariableAccess:
         return f"valueReference {vr} ({variable.name}, {port.causality} {port.type})"
 
     def get_real(self, vrs):
-        return self._get("Real", vrs, 0.0)
+        return self._get("Real", vrs, math.nan)
 
     def get_integer(self, vrs):
         return [int(value) for value in self._get("Integer", vrs, 0)]
@@ -54,8 +56,9 @@ class VariableAccess:
 
     def _get(self, kind: str, vrs, default) -> list:
         """The values of ``vrs`` from ``self.values``, the outputs among them computed if not
-        yet since the last step. Any failure (a reference that is not a variable of this type)
-        is logged and answers ``default`` for every reference."""
+        yet since the last step. Any failure (a reference that is not a variable of this type,
+        an output of a model that could not start) is logged and answers ``default`` for every
+        reference (NaN for a Real: never a plausible number)."""
         try:
             key = (kind, tuple(vrs))
             plan = self._reads.get(key)

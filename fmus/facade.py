@@ -139,7 +139,11 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
 
     def _refresh(self, names) -> None:
         """Compute the outputs among ``names`` that the model has not given since its last
-        step. A failure is logged as an error and leaves the values as they were."""
+        step. A failure is logged as an error and leaves the values as they were; with no
+        model after a failed start (state ``error``) there are none: RuntimeError."""
+        if self.model is None and self.phase == phases.ERROR:
+            raise RuntimeError(f"{names[0]} has no value: the model could not start "
+                               f"({self.init_error})")
         fresh = self._fresh
         if fresh is None or self.model is None:
             return

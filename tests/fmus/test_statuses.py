@@ -2,6 +2,8 @@
 logged message naming the variable and the value; calls out of the FMI 2.0 state machine are
 errors; an exception inside the component is an error, never fmi2Fatal, and the instance
 survives it (pythonfmu's C layer alone returned fmi2OK, or fmi2Fatal and a later crash)."""
+import math
+
 import pytest
 from fmi_driver import Driver
 from fmpy.fmi2 import (
@@ -150,6 +152,24 @@ def test_exit_initialization_with_zeroed_inputs_is_a_warning(fresh):
     assert logged(d, "orbit_rate = 0.0", "starts at the first fmi2DoStep")
     assert d.raw("fmi2DoStep", 0.0, 5.0, fmi2True) == fmi2Error, "still 0 at the first step"
     assert logged(d, "could not be initialised at t = 0.0 s", "orbit_rate = 0.0")
+
+
+def test_outputs_of_a_model_that_could_not_start_are_an_error_and_nan(fresh):
+    """After fmi2ExitInitializationMode refused the parameters, a host that ignores statuses
+    (Ecos) read every output's start value with fmi2OK: a plausible-looking 0.0. Now a get of
+    an output is fmi2Error saying why, and the value NaN."""
+    d = fresh("Environment")
+    assert d.raw("fmi2SetupExperiment", 0, 0.0, 0.0, 0, 0.0) == fmi2OK
+    assert d.raw("fmi2EnterInitializationMode") == fmi2OK
+    d.set(altitude=-1e3)
+    assert d.raw("fmi2ExitInitializationMode") == fmi2Error
+    value = reals(1.0)
+    assert d.raw("fmi2GetReal", *d.refs("orbit_radius"), value) == fmi2Error
+    assert math.isnan(value[0])
+    assert logged(d, "fmi2GetReal failed: orbit_radius has no value: the model could not start",
+                  "altitude")
+    assert d.raw("fmi2GetReal", *d.refs("altitude"), value) == fmi2OK, "parameters read"
+    assert value[0] == -1e3
 
 
 # Inputs that start each FMU at fmi2ExitInitializationMode (the others start from defaults).

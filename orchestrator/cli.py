@@ -108,7 +108,9 @@ def _export_ssp(args: argparse.Namespace) -> int:
     if scenario.kind == "simulate" and fmu_dir:
         print(f"ssps: our FMUs are built (when missing or older than the sources) or reused "
               f"in {Path(fmu_dir).resolve()} (simulation.fmu_dir)")
-    print(f"ssps: wrote {export(scenario, args.out)}")
+    print(f"ssps: wrote {export(scenario, args.out)}; every parameter set in it is named "
+          f"{scenario.name!r} (an importer that applies sets by name only, as Ecos, needs "
+          f"that name)")
     return EXIT_OK
 
 

@@ -14,8 +14,10 @@ each starts at t0 is what differs: our master iterates the connected inputs at t
 settle, libcosim makes 3 Jacobi passes in initialization mode, Ecos reads the outputs after
 initialisation and exchanges them before the first step, cofmupy sets every input to 0
 before initialisation (our FMUs then start from the first step's inputs, ``fmus.facade``).
-cofmupy sets values with fmi2SetReal only: the archive's non-Real parameters must equal the
-FMUs' start values (they do for fig19b).
+Ecos applies the archive's parameter values only when told the set's name (every set of ours
+is named after the system); cofmupy 1.0 runs with ``COFMUPY_PATCH``.
+
+Prints each largest difference beside the figure the README states (``README_RAD``).
 """
 from __future__ import annotations
 
@@ -37,6 +39,8 @@ FIG19B = REPO / "scenarios" / "paper" / "fig19b_dynamics_leo_thermal.toml"
 JACOBI = ["simulation.algorithm=jacobi", "simulation.extrapolation=zoh"]
 ANGLES = ("roll", "pitch", "yaw")
 STEP_S = 5.0
+# the largest Euler-angle difference to our Jacobi run the README states [rad]
+README_RAD = {"ecospy": 1.9e-7, "cofmupy": 7.9e-5, "libcosim": 1.2e-7}
 
 ECOS = """
 import json, sys
@@ -52,15 +56,24 @@ sim.terminate()
 print(json.dumps(rows))
 """ % (STEP_S, ANGLES)
 
-# cofmupy 1.0 reads every output with fmi2GetReal, Integer ones too, which our FMUs answer
-# with fmi2Error (as FMI 2.0 says); its FMU handler is narrowed to the Real outputs (all the
-# connected ones are Real), nothing else of it is changed
-COFMUPY = """
-import json, sys
-from cofmupy import Coordinator, wrappers
+# cofmupy 1.0's FMU handler sets every value with fmi2SetReal (a String parameter such as
+# thermal_profile = "paper": TypeError) and reads every output with fmi2GetReal, Integer ones
+# too (fmi2Error from our FMUs, as FMI 2.0 says). COFMUPY_PATCH, the whole of what the script
+# changes in it: a set by the variable's own type, and the outputs narrowed to the Real ones
+# (all the connected ones are Real)
+COFMUPY_PATCH = """
+from cofmupy import wrappers
+def set_by_type(self, name, value):
+    variable = self.var_name2attr[name]
+    getattr(self.fmu, "set" + variable.type)([variable.valueReference], value)
+wrappers.Fmu2Handler._set_variable = set_by_type
 names = wrappers.Fmu2Handler.get_output_names
 wrappers.Fmu2Handler.get_output_names = lambda self: [
     n for n in names(self) if self.var_name2attr[n].type == "Real"]
+"""
+COFMUPY = COFMUPY_PATCH + """
+import json, sys
+from cofmupy import Coordinator
 config, steps = sys.argv[1], int(sys.argv[2])
 coordinator = Coordinator()
 coordinator.start(conf_path=config)
@@ -71,32 +84,16 @@ print(json.dumps([results[("Attitude", a)] for a in %r]))
 """ % (STEP_S, ANGLES)
 
 
-def real_parameters(comp) -> dict:
-    """The Real parameters of an SSD component: cofmupy 1.0 sets every value with fmi2SetReal,
-    so the others must equal their FMU start values (ValueError otherwise)."""
-    from fmpy import read_model_description
-
-    variables = {v.name: v for v in read_model_description(str(comp.source)).modelVariables}
-    out = {}
-    for name, value in comp.parameters.items():
-        v = variables[name]
-        if v.type == "Real":
-            out[name] = value
-        elif str(value) != str(v.start):
-            raise ValueError(f"{comp.name}.{name} = {value!r} ({v.type}): cofmupy cannot set it")
-    return out
-
-
 def cofmupy_config(description, folder: Path) -> Path:
-    """cofmupy's JSON of an extracted archive's ``description``: its FMUs, their Real .ssv
-    values and connections, Jacobi."""
+    """cofmupy's JSON of an extracted archive's ``description``: its FMUs, their .ssv values
+    and connections, Jacobi."""
     targets: dict[tuple, list] = {}
     for c in description.connections:
         targets.setdefault((c.source_slave, c.source_variable), []).append(
             {"id": c.target_slave, "variable": c.target_variable})
     config = {"root": "", "cosim_method": "jacobi", "iterative": False,
               "fmus": [{"id": comp.name, "name": comp.name, "path": str(comp.source),
-                        "initialization": real_parameters(comp)}
+                        "initialization": dict(comp.parameters)}
                        for comp in description.components],
               "connections": [{"source": {"id": s, "variable": v}, "target": t}
                               for (s, v), t in targets.items()]}
@@ -190,9 +187,11 @@ def main(python: str) -> None:
                           "relative": float(diff.max() / scale),
                           "angle": ANGLES[worst[0]], "at_step": int(worst[1]) + 1,
                           "diff_at_step_1_rad": float(diff[:, 0].max())}
-            print(f"{name:9s} largest difference {diff.max():.3e} rad ({diff.max() / scale:.2e} "
-                  f"of the largest angle; {ANGLES[worst[0]]} at step {worst[1] + 1}); "
-                  f"after step 1: {diff[:, 0].max():.3e} rad")
+            rows[name]["readme_rad"] = README_RAD[name]
+            print(f"{name:9s} largest difference {diff.max():.3e} rad (README: "
+                  f"{README_RAD[name]:.1e}; {diff.max() / scale:.2e} of the largest angle; "
+                  f"{ANGLES[worst[0]]} at step {worst[1] + 1}); after step 1: "
+                  f"{diff[:, 0].max():.3e} rad")
         print(json.dumps(rows))
 
 

@@ -94,10 +94,6 @@ static int embedded;                   /* 1: this FMU started the build's Python
 static char last_failure[4096];        /* why the last fmi2Instantiate returned NULL */
 static fmi2CallbackFunctions failed_host;   /* ... and the callbacks it was given */
 
-#define LOOKED_FOR "this FMU runs in the Python it was built with when its host has none: " \
-    "Python " PYTHON_VERSION ", " PYTHON_EXECUTABLE " (standard library " PYTHON_STDLIB ")"
-#define FIX_PYTHON "rebuild the FMUs on this machine with a Python >= 3.11 that has numpy, " \
-    "scipy and numba (ssps fmus build), or restore " PYTHON_EXECUTABLE
 #define FIX_PACKAGES "if a module is missing: " PYTHON_EXECUTABLE " -m pip install numpy " \
     "scipy numba"
 #define FIX_HOST "if a module is missing: install numpy, scipy and numba into the host's Python"
@@ -120,13 +116,18 @@ static void python_on_path(char* out, size_t room)
     }
 }
 
-/* load_error := what is looked for, ``found`` and the fix; returns 0. */
+/* load_error := what is looked for, ``found`` and the fix; returns 0. (The paths are
+ * arguments, never part of a format: a path may hold a '%'.) */
 static int python_unusable(const char* found)
 {
     char on_path[4200];
     python_on_path(on_path, sizeof on_path);
-    snprintf(load_error, sizeof load_error, LOOKED_FOR "; found: %s (the first python3 on "
-             "PATH, %s, is not used). Fix: " FIX_PYTHON, found, on_path);
+    snprintf(load_error, sizeof load_error, "this FMU runs in the Python it was built with "
+             "when its host has none: Python %s, %s (standard library %s); found: %s (the "
+             "first python3 on PATH, %s, is not used). Fix: rebuild the FMUs on this machine "
+             "with a Python >= 3.11 that has numpy, scipy and numba (ssps fmus build), or "
+             "restore %s", PYTHON_VERSION, PYTHON_EXECUTABLE, PYTHON_STDLIB, found, on_path,
+             PYTHON_EXECUTABLE);
     return 0;
 }
 

@@ -17,7 +17,8 @@ before initialisation (our FMUs then start from the first step's inputs, ``fmus.
 Ecos applies the archive's parameter values only when told the set's name (every set of ours
 is named after the system); cofmupy 1.0 runs with ``COFMUPY_PATCH``.
 
-Prints each largest difference beside the figure the README states (``README_RAD``).
+Prints each largest difference beside the figure docs/ssp.md and docs/fmus.md state
+(``DOCUMENTED_RAD``).
 """
 from __future__ import annotations
 
@@ -32,15 +33,17 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from orchestrator.ssp import archive as ssp  # noqa: E402
 from orchestrator.cli import main as ssps  # noqa: E402
+from orchestrator.ssp.format import SSD_NAME  # noqa: E402
+from orchestrator.ssp.load import load_archive  # noqa: E402
+from orchestrator.ssp.parse import extract, parse  # noqa: E402
 
 FIG19B = REPO / "scenarios" / "paper" / "fig19b_dynamics_leo_thermal.toml"
 JACOBI = ["simulation.algorithm=jacobi", "simulation.extrapolation=zoh"]
 ANGLES = ("roll", "pitch", "yaw")
 STEP_S = 5.0
-# the largest Euler-angle difference to our Jacobi run the README states [rad]
-README_RAD = {"ecospy": 1.9e-7, "cofmupy": 7.9e-5, "libcosim": 1.2e-7}
+# the largest Euler-angle difference to our Jacobi run the docs state [rad]
+DOCUMENTED_RAD = {"ecospy": 1.9e-7, "cofmupy": 7.9e-5, "libcosim": 1.2e-7}
 
 ECOS = """
 import json, sys
@@ -131,9 +134,8 @@ def upstream_first_angles(archive: Path, steps: int) -> np.ndarray:
     """cofmupy's scheme by hand, with our slaves: every input 0 before initialisation; per
     step the Environment first, its new outputs handed on at once, then the Attitude and the
     Structure together with each other's outputs of the step before (Jacobi in the loop)."""
-    prepared = ssp.prepare(archive, JACOBI)
-    system, links = prepared.system, prepared.description.connections
-    try:
+    with load_archive(archive, JACOBI) as plan:
+        system, links = plan.system, plan.system.connections
         system.apply_parameters()
         for slave in system.slaves.values():
             slave.set_inputs({n: 0.0 for n, port in slave.ports().items()
@@ -151,8 +153,6 @@ def upstream_first_angles(archive: Path, steps: int) -> np.ndarray:
                             {c.target_variable: outputs[c.source_slave][c.source_variable]})
             rows.append([outputs["Attitude"][a] for a in ANGLES])
         return np.array(rows).T
-    finally:
-        prepared.close()
 
 
 def main(python: str) -> None:
@@ -162,11 +162,12 @@ def main(python: str) -> None:
         assert ssps(["export-ssp", str(FIG19B), "-o", str(archive),
                      "--set", "simulation.orbits=1", *(x for s in JACOBI for x in ("--set", s))
                      ]) == 0
-        ours_run = ssp.run(archive, JACOBI)
-        ours = np.array([ours_run.records[f"Attitude.{a}"] for a in ANGLES])[:, 1:]
+        with load_archive(archive, JACOBI) as plan:
+            records = plan.simulate(progress=False).records
+        ours = np.array([records[f"Attitude.{a}"] for a in ANGLES])[:, 1:]
         steps = ours.shape[1]
-        ssp.extract(archive, work / "extracted")
-        description = ssp.parse(work / "extracted" / ssp.SSD_NAME)
+        extract(archive, work / "extracted")
+        description = parse(work / "extracted" / SSD_NAME)
         results = {
             "ecospy": run_child(python, ECOS, str(archive), description.name, str(steps)).T,
             "cofmupy": run_child(python, COFMUPY, str(cofmupy_config(description, work)),
@@ -187,9 +188,9 @@ def main(python: str) -> None:
                           "relative": float(diff.max() / scale),
                           "angle": ANGLES[worst[0]], "at_step": int(worst[1]) + 1,
                           "diff_at_step_1_rad": float(diff[:, 0].max())}
-            rows[name]["readme_rad"] = README_RAD[name]
-            print(f"{name:9s} largest difference {diff.max():.3e} rad (README: "
-                  f"{README_RAD[name]:.1e}; {diff.max() / scale:.2e} of the largest angle; "
+            rows[name]["documented_rad"] = DOCUMENTED_RAD[name]
+            print(f"{name:9s} largest difference {diff.max():.3e} rad (docs: "
+                  f"{DOCUMENTED_RAD[name]:.1e}; {diff.max() / scale:.2e} of the largest angle; "
                   f"{ANGLES[worst[0]]} at step {worst[1] + 1}); after step 1: "
                   f"{diff[:, 0].max():.3e} rad")
         print(json.dumps(rows))

@@ -46,7 +46,7 @@ def command(workload: str, fmus: Path, out: Path) -> list[str]:
 
 
 def main(workload: str, runs: int) -> None:
-    from orchestrator.registry import build_fmus
+    from orchestrator.run.fmus import build_fmus
 
     with tempfile.TemporaryDirectory(prefix="exit_aborts_") as work:
         fmus = Path(work) / "fmus"

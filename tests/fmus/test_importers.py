@@ -42,10 +42,10 @@ def test_compare_importers_gives_the_documented_differences():
                           str(python)], capture_output=True, text=True, timeout=3600)
     assert run.returncode == 0, run.stderr[-3000:]
     rows = json.loads(run.stdout.strip().splitlines()[-1])
-    documented = (REPO / "README.md").read_text() + (REPO / "docs" / "fmus.md").read_text()
+    documented = "".join(p.read_text() for p in (REPO / "docs").glob("*.md"))
     assert set(rows) == {"ecospy", "cofmupy", "libcosim"}
     for name, row in rows.items():
-        stated = f"{row['readme_rad']:.1e}".replace("e-0", "e-")
+        stated = f"{row['documented_rad']:.1e}".replace("e-0", "e-")
         assert f"{row['max_diff_rad']:.1e}".replace("e-0", "e-") == stated, (name, row)
         assert f"{stated} rad" in documented, f"{name}: {stated} rad is not in the docs"
 

@@ -194,11 +194,12 @@ def test_ctrl_c_stops_after_the_current_step():
         if done == 3:
             os.kill(os.getpid(), signal.SIGINT)
 
+    before = signal.getsignal(signal.SIGINT)    # SIG_IGN in a process started in background
     result = Master(source_probe([]), Jacobi(), 0.5, observers=[Recorder()]).run(
         10.0, on_step=ctrl_c)
     assert not result.complete and result.steps == 3
     np.testing.assert_array_equal(result.times, [0.0, 0.5, 1.0, 1.5])
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler, "handler restored"
+    assert signal.getsignal(signal.SIGINT) is before, "handler restored"
 
 
 def test_slave_error_mid_run_is_reported_with_slave_and_time():

@@ -48,7 +48,7 @@ def _run(args: argparse.Namespace) -> int:
 
     plan, out = _plan(args.scenario, args.set, args.out)
     with plan:
-        engine = engine_for(plan.kind == "sweep", args.scheduler)  # unreachable: exit 2
+        engine = engine_for(plan.parallel, args.scheduler)      # unreachable: exit 2
         try:
             with engine:
                 summary = run_into(plan, out)                # a busy folder: exit 2
@@ -143,7 +143,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                      help="override a dotted key with a TOML value, e.g. tethers.diameter=2e-4")
     run.add_argument("--scheduler", metavar="ADDRESS",
-                     help="a sweep's points on the Dask scheduler at ADDRESS (tcp://host:port); "
+                     help="a sweep's points or an ensemble's members on the Dask scheduler at "
+                     "ADDRESS (tcp://host:port); "
                      "default: an embedded 2-worker LocalCluster; 'none': serially")
     run.set_defaults(command=_run)
     reproduce = commands.add_parser("reproduce", help="run every paper and Sun scenario and "

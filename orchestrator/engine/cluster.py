@@ -68,19 +68,38 @@ class Engine:
             progress: PointsProgress) -> list[Outcome]:
         """``fn(*a)`` for each ``a`` of ``args``, in order; exceptions become outcomes, and
         Ctrl-C makes every point not yet finished an ``INTERRUPTED`` one."""
+        return self.start(fn, args).collect(progress)
+
+    def start(self, fn: Callable, args: Sequence[tuple]) -> "Batch":
+        """The points of ``map``, started (serially: run when collected), so that this
+        process can do other work before it collects them."""
+        return Batch(fn, args)
+
+
+class Batch:
+    """Points started on an engine: ``collect`` waits for their outcomes (serially: runs
+    them), ``cancel`` keeps the finished ones and makes the others ``INTERRUPTED``."""
+
+    def __init__(self, fn: Callable, args: Sequence[tuple]):
+        self.fn, self.args = fn, list(args)
+
+    def collect(self, progress: PointsProgress) -> list[Outcome]:
         outcomes: list[Outcome] = []
         try:
-            for a in args:
+            for a in self.args:
                 try:
-                    outcomes.append((fn(*a), None))
+                    outcomes.append((self.fn(*a), None))
                 except Exception as exc:
                     if ctrl_c(exc):
                         raise KeyboardInterrupt from None
                     outcomes.append((None, failure(exc)))
                 progress.update(len(outcomes), sum(map(failed, outcomes)))
         except KeyboardInterrupt:
-            outcomes += [(None, INTERRUPTED)] * (len(args) - len(outcomes))
+            outcomes += [(None, INTERRUPTED)] * (len(self.args) - len(outcomes))
         return outcomes
+
+    def cancel(self) -> list[Outcome]:
+        return [(None, INTERRUPTED)] * len(self.args)
 
 
 class _InterruptedSyncNoise(logging.Filter):
@@ -143,26 +162,43 @@ class DaskEngine(Engine):
             shutil.rmtree(self.scratch, ignore_errors=True)
         self.client = self.cluster = self.scratch = None
 
-    def map(self, fn: Callable, args: Sequence[tuple],
-            progress: PointsProgress) -> list[Outcome]:
+    def start(self, fn: Callable, args: Sequence[tuple]) -> "DaskBatch":
+        # pure=False: a point is computed again on every run, never taken from a cache
+        return DaskBatch(self.client, [self.client.submit(fn, *a, pure=False) for a in args])
+
+
+class DaskBatch:
+    """Points submitted as Dask futures (``Batch``'s interface)."""
+
+    def __init__(self, client, futures: list):
+        self.client, self.futures = client, futures
+        self.outcomes: list[Outcome | None] = [None] * len(futures)
+
+    def collect(self, progress: PointsProgress) -> list[Outcome]:
         from distributed import as_completed
 
-        # pure=False: a point is computed again on every run, never taken from a cache
-        futures = [self.client.submit(fn, *a, pure=False) for a in args]
-        index = {f.key: i for i, f in enumerate(futures)}
-        outcomes: list[Outcome | None] = [None] * len(futures)
+        index = {f.key: i for i, f in enumerate(self.futures)}
         done = bad = 0
         try:
-            for future in as_completed(futures, loop=self.client.loop):
-                outcome = ((future.result(), None) if future.status == "finished"
-                           else (None, failure(future.exception())))
-                outcomes[index[future.key]] = outcome
+            for future in as_completed(self.futures, loop=self.client.loop):
+                outcome = self.outcomes[index[future.key]] = _outcome(future)
                 done, bad = done + 1, bad + failed(outcome)
                 progress.update(done, bad)
         except KeyboardInterrupt:
-            self.client.cancel([f for f, o in zip(futures, outcomes) if o is None])
-            outcomes = [(None, INTERRUPTED) if o is None else o for o in outcomes]
-        return outcomes
+            return self.cancel()
+        return list(self.outcomes)
+
+    def cancel(self) -> list[Outcome]:
+        for i, future in enumerate(self.futures):
+            if self.outcomes[i] is None and future.status in ("finished", "error"):
+                self.outcomes[i] = _outcome(future)
+        self.client.cancel([f for f, o in zip(self.futures, self.outcomes) if o is None])
+        return [(None, INTERRUPTED) if o is None else o for o in self.outcomes]
+
+
+def _outcome(future) -> Outcome:
+    return ((future.result(), None) if future.status == "finished"
+            else (None, failure(future.exception())))
 
 
 def engine_for(parallel: bool, scheduler: str | None) -> Engine:
@@ -177,10 +213,17 @@ def engine_for(parallel: bool, scheduler: str | None) -> Engine:
     return DaskEngine(scheduler)
 
 
-def run_points(fn: Callable, args: Sequence[tuple], label: str) -> list[Outcome]:
-    """Map ``fn`` over the points' ``args`` on the active engine (default: a LocalCluster)."""
+def active_engine() -> Engine | None:
+    """The engine of the enclosing ``with engine:``, or None."""
+    return _active.get()
+
+
+def run_points(fn: Callable, args: Sequence[tuple], label: str, unit: str = "points"
+               ) -> list[Outcome]:
+    """Map ``fn`` over the points' ``args`` on the active engine (default: a LocalCluster),
+    the progress bar counting ``unit``."""
     engine = _active.get()
-    progress = PointsProgress(label, len(args))
+    progress = PointsProgress(label, len(args), unit=unit)
     try:
         if engine is not None:
             return engine.map(fn, args, progress)

@@ -87,11 +87,13 @@ class Progress(_Line):
 
 
 class PointsProgress(_Line):
-    """A sweep's bar: points done of the total, failed ones, time left."""
+    """A sweep's bar: points (or ``unit``: an ensemble's members) done of the total, failed
+    ones, time left."""
 
-    def __init__(self, label: str, total: int, stream=None, every: float = 0.5):
+    def __init__(self, label: str, total: int, stream=None, every: float = 0.5,
+                 unit: str = "points"):
         super().__init__(label, POINTS_WINDOW_s, stream, every)
-        self.total = total
+        self.total, self.unit = total, unit
 
     def update(self, done: int, failed: int) -> None:
         now = time.perf_counter()
@@ -99,5 +101,5 @@ class PointsProgress(_Line):
         if now - self.drawn < self.every and done < self.total:
             return
         self.drawn = now
-        self.draw(f"{_bar(done, self.total)} {done}/{self.total} points, {failed} failed, "
+        self.draw(f"{_bar(done, self.total)} {done}/{self.total} {self.unit}, {failed} failed, "
                   f"{_left(rate, self.total - done)} s left")

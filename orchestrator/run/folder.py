@@ -17,6 +17,7 @@ from typing import Any
 from components.structure.equilibrium import NoStableEquilibrium
 from orchestrator.results import histories, simulation_files, tables
 from orchestrator.results.records import simulation_summary, slave_failure
+from orchestrator.run import ensemble
 from orchestrator.run.plan import RunPlan
 from orchestrator.run.statics import (DEFINITIONS, equilibrium_summary, modes_summary,
                                       no_equilibrium, plain, solve)
@@ -29,7 +30,9 @@ from orchestrator.safety.interrupts import STOPPED, ctrl_c
 OUTPUTS = ("summary.json", "equilibrium_nodes.csv", "modes.csv", "sweep.csv",
            "deformation.png", "tension.png",
            *(f"modes_{definition}.png" for definition in DEFINITIONS), "sweep.png",
-           *simulation_files.FILES, "amplitude_sweep.png", histories.HISTORIES)
+           *simulation_files.FILES, "amplitude_sweep.png", histories.HISTORIES,
+           *ensemble.FILES)
+PARTS = ("simulate", "sweep", "ensemble")      # summary entries that say if they completed
 
 
 def run_into(plan: RunPlan, out: str | Path) -> dict[str, Any]:
@@ -47,8 +50,7 @@ def run_into(plan: RunPlan, out: str | Path) -> dict[str, Any]:
             raise
         finally:
             summary["complete"] = "error" not in summary and False not in (
-                summary.get("simulate", {}).get("complete"),
-                summary.get("sweep", {}).get("complete"))
+                summary.get(part, {}).get("complete") for part in PARTS)
             with interrupts.shielded():
                 atomic.write_json(folder / "summary.json", summary, default=plain)
     return summary
@@ -76,6 +78,9 @@ def _run_statics(plan: RunPlan, out_dir: Path, out: dict[str, Any]) -> None:
 
 
 def _run_simulation(plan: RunPlan, out_dir: Path, out: dict[str, Any]) -> None:
+    if plan.parallel:                    # an ensemble (run.ensemble)
+        ensemble.run_ensemble(plan, out_dir, out)
+        return
     sim = plan.simulate()
     out["simulate"] = simulation_summary(sim)
     if sim.result.error:

@@ -41,12 +41,19 @@ class RunPlan:
     system: System | None = None
     closers: list[Callable[[], None]] = field(default_factory=list)
 
-    def simulate(self, progress: bool = True) -> Simulation:
-        """Run the plan's system once (the slaves are terminated at the end)."""
+    @property
+    def parallel(self) -> bool:
+        """Its points (a sweep's) or members (an ensemble's) may run in parallel."""
+        return self.kind == "sweep" or (self.scenario is not None and self.kind == "simulate"
+                                        and self.scenario.values["ensemble.members"] > 1)
+
+    def simulate(self, progress: bool = True, label: str | None = None) -> Simulation:
+        """Run the plan's system once (the slaves are terminated at the end), with a progress
+        bar named ``label`` (default: the plan's name) unless not ``progress``."""
         system, self.system = self.system, None
         return simulation.simulate(system, self.settings,
                                    lambda: simulation.components(self.structure),
-                                   self.name if progress else None)
+                                   (label or self.name) if progress else None)
 
     def close(self) -> None:
         """Terminate the slaves not yet run and release the rest, once."""

@@ -44,6 +44,10 @@ BYTES_PER_STEP = 5_000          # recorded per step besides the fields [bytes], 
 # 120 s and 2.9 GB validating before this cap.
 MAX_SWEEP_POINTS = 10_000
 
+# Members of an ensemble: each is a whole run (fig19b's co-simulation, ~10 s: 1000 members
+# are ~1.5 h on two workers) and keeps its Euler angles (~270 kB for 10 orbits at 5 s).
+MAX_MEMBERS = 1000
+
 # Text: any string key at most PATH_MAX (4096, the longest path Linux opens); the description,
 # a figure's title line, at most 500 (matplotlib lays a title out glyph by glyph: a 200 kB one
 # took 5.6 GB and 5 MB hung); a scenario file at most 1 MiB (ours are < 1 kB, a 10^4-value

@@ -2,7 +2,7 @@
 
 A scenario is a TOML file of sections — ``scenario``, ``panel``, ``bus``, ``tethers``, ``orbit``,
 ``delta_T``, ``sun``, ``radiation``, ``heat_balance``, ``modes``, ``sweep``, ``simulation``,
-``initial``, ``system`` — whose keys are listed, with their types, units and rules, by
+``initial``, ``ensemble``, ``system`` — whose keys are listed, with their types, units and rules, by
 ``schema.schema()``. Keys are named dotted (``tethers.diameter``); keys left out take their
 default (Table 1 for the model). ``--set key=value`` overrides are TOML values checked exactly
 like the file. A renamed key (``schema.RENAMED``) is read under its new name with a one-line
@@ -26,6 +26,7 @@ from components.ports import shown
 from orchestrator.safety import caps
 from orchestrator.safety.errors import BadInput, named
 from orchestrator.scenario.keys import substep_complaint, type_complaint
+from orchestrator.scenario.members import checked_nudges
 from orchestrator.scenario.physics import PhysicsInputs, physics_inputs
 from orchestrator.scenario.schema import (DYNAMIC_SECTIONS, EXCLUSIVE, FMU_KEYS, KINDS, RENAMED,
                                           schema, sweepable)
@@ -260,7 +261,8 @@ def _completed(values: dict[str, Any], path: Path) -> dict[str, Any]:
             done[key] = spec.default
     if values["scenario.kind"] == "sweep":
         done["sweep.analysis"] = schema()["sweep.analysis"].default
-    return done | values
+    values = done | values
+    return values | checked_nudges(values, path, check) if dynamic else values
 
 
 def _checked_sweep(values: dict[str, Any], path: Path) -> dict[str, Any]:

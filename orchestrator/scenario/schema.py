@@ -21,7 +21,7 @@ KINDS = ("equilibrium", "modes", "sweep", "simulate")
 SWEEP_ANALYSES = ("equilibrium", "modes", "simulate")
 SOLVERS = ("cosim", "monolithic")
 EXTRAPOLATIONS = ("auto", "zoh", "linear")
-DYNAMIC_SECTIONS = ("simulation", "initial", "system")   # only for simulate runs
+DYNAMIC_SECTIONS = ("simulation", "initial", "system", "ensemble")   # only for simulate runs
 # an FMU file in place of ours, for each component of a preset system
 FMU_KEYS = registry.fmu_keys()
 EXCLUSIVE = {"orbit.altitude": "orbit.radius", "orbit.radius": "orbit.altitude"}
@@ -65,6 +65,20 @@ BASE_SCHEMA: dict[str, Key] = {
     **{key: Key(str, "", f"an FMU file to run as the {name} instead of ours (same ports and "
                 "units)", default="")
        for name, key in FMU_KEYS.items()},
+    # an ensemble of nudged runs (docs/predictability.md, scenario/members.py)
+    "ensemble.members": Key(int, "1", "runs: 1 the run alone, 2 with its twin nudged by exactly "
+                            "the sizes, more with the sizes times normal draws; at most "
+                            f"{caps.MAX_MEMBERS}", in_range(Range(1, caps.MAX_MEMBERS)),
+                            default=1),
+    "ensemble.seed": Key(int, "1", "seed of the members' draws (recorded in summary.json)",
+                         in_range(Range(0, 2 ** 63 - 1)), default=1),
+    "ensemble.relative": Key(dict, "", "relative nudges {dotted key: size} of numeric keys of "
+                             "the run: x (1 + size z); with members > 1 and no nudge, "
+                             "{initial.rate_fraction = 1e-7}"),
+    "ensemble.absolute": Key(dict, "", "absolute nudges {dotted key: size}: x + size z"),
+    "ensemble.fraction": Key(float, "1", "the horizon's fraction f of an angle's amplitude, "
+                             "in (0, 1)", in_range(Range(0.0, 1.0, low_open=True,
+                                                         high_open=True)), default=0.1),
     "sweep.parameter": Key(str, "", "the dotted key to vary"),
     "sweep.values": Key(list, "", "the values it takes"),
     "sweep.grid": Key(dict, "", "instead of parameter and values: a table {dotted key: values}, "

@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 from distributed import LocalCluster
 
+from interrupting import interrupted
 from orchestrator.engine import cluster as distributed
 from orchestrator.cli import main
 
@@ -133,19 +134,9 @@ def _interrupted_sweep(tmp_path, pause=None):
     path = tmp_path / "amplitudes.toml"
     path.write_text(SIMULATION_SWEEP, encoding="utf-8")
     out = tmp_path / "out"
-    process = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(path),
-                                "--out", str(out)], stderr=subprocess.PIPE, text=True,
-                               start_new_session=True)
-    seen, deadline = "", time.monotonic() + 120
-    while "1/5 points" not in seen and "2/5 points" not in seen \
-            and time.monotonic() < deadline and process.poll() is None:
-        seen += process.stderr.read(1)
-    os.killpg(process.pid, signal.SIGINT)
-    if pause is not None:
-        time.sleep(pause)
-        os.killpg(process.pid, signal.SIGINT)
-    status, rest = process.wait(timeout=120), process.stderr.read()
-    return status, seen + rest, json.loads((out / "summary.json").read_text()).get("sweep")
+    status, err = interrupted(["run", str(path), "--out", str(out)],
+                              lambda seen: "1/5 points" in seen or "2/5 points" in seen, pause)
+    return status, err, json.loads((out / "summary.json").read_text()).get("sweep")
 
 
 def _finished_and_stopped(sweep):

@@ -1,0 +1,60 @@
+"""The figure of an ensemble (docs/predictability.md), on matplotlib ``Figure`` objects (Agg,
+no pyplot state): per Euler angle, its envelope over the members against the orbits (left)
+and the spread on a log axis with the threshold f A, the growth window and the horizon
+(right)."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from orchestrator.results.figures import _save
+from orchestrator.results.figures_dynamics import ANGLES
+from orchestrator.results.predictability import Envelope
+
+
+def ensemble(orbits: np.ndarray, env: Envelope, entry: dict[str, Any], path: Path,
+             title: str) -> None:
+    """``orbits`` (n,) the times in orbits, ``env`` the envelope [rad] (n, 3), ``entry`` the
+    summary's ``ensemble`` (its ``angles``: threshold, window, horizon, exponent)."""
+    fig = Figure(figsize=(10, 8), layout="constrained")
+    axes = fig.subplots(3, 2, sharex=True)
+    for k, ((name, colour, _), (left, right)) in enumerate(zip(ANGLES, axes)):
+        a = entry["angles"][name]
+        left.fill_between(orbits, env.minimum[:, k], env.maximum[:, k], color=colour,
+                          alpha=0.35, linewidth=0, label="min–max of the members")
+        left.plot(orbits, env.median[:, k], color=colour, linewidth=0.7, label="median")
+        left.set_ylabel(f"{name} [rad]")
+        left.grid(True, alpha=0.3)
+        spread = env.spread[:, k]
+        shown = spread > 0
+        right.semilogy(orbits[shown], spread[shown], color=colour, linewidth=0.7)
+        right.axhline(a["threshold_rad"], color="k", linestyle="--", linewidth=0.8,
+                      label=f"{entry['fraction']:g} × amplitude")
+        if a["window_orbits"] is not None:
+            right.axvspan(*a["window_orbits"], color="0.85", label="growth window")
+        if a["horizon_orbits"] is not None:
+            right.axvline(a["horizon_orbits"], color="tab:red", linewidth=1.0,
+                          label=f"horizon {a['horizon_orbits']:.2f} orbits")
+        right.set_ylabel(f"{name} spread [rad]")
+        right.set_title(_growth_label(a), fontsize=8)
+        right.grid(True, alpha=0.3)
+        right.legend(fontsize=7, loc="lower right")
+    axes[0][0].legend(fontsize=7, loc="upper left")
+    for ax in axes[-1]:
+        ax.set_xlabel("orbits")
+    fig.suptitle(f"{title}\n{entry['finished']} members (seed {entry['seed']}); spread = "
+                 "max − min over the members", fontsize=9)
+    _save(fig, path)
+
+
+def _growth_label(angle: dict[str, Any]) -> str:
+    """'exponent 2.49 ± 0.24 per orbit' (or that no exponent could be fitted)."""
+    rate, error = angle["exponent_per_orbit"], angle["exponent_error_per_orbit"]
+    if rate is None:
+        return "no growth window"
+    return f"exponent {rate:.2f}" + (f" ± {error:.2f}" if error is not None else "") + \
+        " per orbit"
+

@@ -1,0 +1,159 @@
+"""A simulate scenario as an ensemble (``ensemble.members`` > 1; docs/predictability.md):
+member 0 is the run itself — the plan's system, in this process, with its progress bar and its
+usual files —; members 1… are the same scenario with the nudged keys (``scenario.members``),
+on the active engine (Dask: an embedded LocalCluster, ``--scheduler`` or serially) at the same
+time. ``summary["ensemble"]`` gets the members, the seed and the nudges, per angle the spread's
+exponent, window and horizon and the distribution of its maximum; ``ensemble.npz`` the
+members' Euler angles with their envelope; ``predictability.png`` the figure. Ctrl-C keeps the
+members that finished.
+"""
+from __future__ import annotations
+
+import contextlib
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from orchestrator.engine import cluster
+from orchestrator.engine.progress import PointsProgress
+from orchestrator.results import histories, predictability, simulation_files
+from orchestrator.results.records import AXES, simulation_summary, slave_failure
+from orchestrator.run.plan import RunPlan, from_scenario
+from orchestrator.safety import atomic, interrupts
+from orchestrator.scenario.file import Scenario
+from orchestrator.scenario.members import member_values
+
+HISTORIES, FIGURE = "ensemble.npz", "predictability.png"
+FILES = (HISTORIES, FIGURE)
+
+
+def member(path: str, values: dict[str, Any]) -> dict[str, Any]:
+    """One member's run, a pure function of the scenario file and its values (for a worker):
+    {"history": its Euler angles (``histories.History``), "simulate": its summary entry,
+    "complete"} and "error" when a slave failed; Ctrl-C stops it (KeyboardInterrupt)."""
+    with from_scenario(Scenario(Path(path), values), "simulate") as plan:
+        sim = plan.simulate(progress=False)
+    if not sim.result.complete and sim.result.error is None:
+        raise KeyboardInterrupt
+    entry = {"history": histories.from_records(sim.times, sim.records),
+             "simulate": simulation_summary(sim), "complete": sim.result.complete}
+    if sim.result.error is not None:
+        entry["error"] = sim.result.error.message
+    return entry
+
+
+def nudges(scenario: Scenario, members: int | None = None) -> list[dict[str, Any]]:
+    """Every member's nudged keys {key: value} (member 0's: the scenario's own); ``members``
+    of them (default: the scenario's)."""
+    v = scenario.values
+    return member_values(v, members or v["ensemble.members"], v["ensemble.seed"],
+                         v["ensemble.relative"], v["ensemble.absolute"])
+
+
+def run_ensemble(plan: RunPlan, out_dir: Path, out: dict[str, Any]) -> None:
+    """Member 0 as a simulation runs (its summary in ``out["simulate"]``, its files), the
+    other members beside it, then ``out["ensemble"]`` and the ensemble's files."""
+    scenario = plan.scenario
+    members = nudges(scenario)
+    args = [(str(scenario.path), scenario.values | m) for m in members[1:]]
+    engine = cluster.active_engine()
+    with cluster.DaskEngine() if engine is None else contextlib.nullcontext(engine) as on:
+        batch = on.start(member, args)
+        first = plan.simulate(label=f"{plan.name} (member 0 of {len(members)})")
+        if first.result.complete or first.result.error is not None:
+            progress = PointsProgress(f"{plan.name} members", len(args), unit="members")
+            try:
+                outcomes = batch.collect(progress)
+            finally:
+                progress.close()
+        else:                                   # Ctrl-C stopped member 0: stop the others
+            outcomes = batch.cancel()
+    out["simulate"] = simulation_summary(first)
+    if first.result.error:
+        out["error"] = slave_failure(first.result.error)
+    kept = [histories.from_records(first.times, first.records)
+            if first.result.complete else None]
+    kept += [result["history"] if result and result.get("complete") else None
+             for result, _ in outcomes]
+    walls = [first.result.wall_time_s] + [(result or {}).get("simulate", {}).get("wall_time_s")
+                                          for result, _ in outcomes]
+    out["ensemble"] = summary(scenario, members, outcomes, kept) | {"wall_time_s": walls}
+    with interrupts.shielded():
+        simulation_files.write(first, out_dir, plan.title)
+        write(out["ensemble"], kept, out_dir, plan.title)
+
+
+def summary(scenario: Scenario, members: list[dict], outcomes: list, kept: list
+            ) -> dict[str, Any]:
+    """``summary["ensemble"]``: the settings and nudges, the members that did not finish
+    (``failed``: member, error; named on stderr), and per angle the predictability
+    (``angles``) of those that did; ``complete`` when every member finished."""
+    v = scenario.values
+    failed = [{"member": i + 1, "error": error or result.get("error", "did not finish")}
+              for i, (result, error) in enumerate(outcomes)
+              if error is not None or not (result or {}).get("complete")]
+    if kept[0] is None:
+        failed.insert(0, {"member": 0, "error": "did not finish"})
+    for f in failed:
+        if f["error"] != cluster.INTERRUPTED:
+            print(f"ssps: {scenario.name}: ensemble member {f['member']}: {f['error']}",
+                  file=sys.stderr)
+    done = [h for h in kept if h is not None]
+    period = scenario.physics().orbit.period
+    return {"members": v["ensemble.members"], "seed": v["ensemble.seed"],
+            "relative": v["ensemble.relative"], "absolute": v["ensemble.absolute"],
+            "fraction": v["ensemble.fraction"], "nudged": members, "failed": failed,
+            "finished": len(done), "orbit_s": period, "complete": not failed,
+            "angles": analyse(aligned(done), period, v["ensemble.fraction"])
+            if len(done) >= 2 else None}
+
+
+def aligned(kept: list[histories.History]) -> tuple[np.ndarray, np.ndarray]:
+    """(times (n,) [s], members (m, n, 3) [rad]) over the times every history has."""
+    n = min(len(h.times) for h in kept)
+    return kept[0].times[:n], np.stack([h.angles[:n] for h in kept])
+
+
+def analyse(series: tuple[np.ndarray, np.ndarray], period: float, fraction: float
+            ) -> dict[str, dict[str, Any]]:
+    """Per angle: the amplitude and threshold [rad], the exponent and its standard error
+    [1/orbit], the growth window and the horizon [orbits, and s], and the distribution of
+    the members' max |angle| [rad] (``results.predictability``)."""
+    times, members = series
+    spread, amplitude = predictability.spread(members), predictability.amplitude(members)
+    maxima = predictability.maxima(members)
+    out = {}
+    for k, name in enumerate(AXES):
+        g = predictability.growth(times, spread[:, k], amplitude[k], period, fraction)
+        out[name] = {
+            "amplitude_rad": g.amplitude, "threshold_rad": g.threshold,
+            "exponent_per_orbit": None if g.exponent is None else g.exponent * period,
+            "exponent_error_per_orbit": None if g.exponent_error is None
+            else g.exponent_error * period,
+            "window_orbits": None if g.window is None else [w / period for w in g.window],
+            "horizon_orbits": None if g.horizon is None else g.horizon / period,
+            "horizon_s": g.horizon,
+            "max_abs_rad": predictability.distribution(maxima[:, k])}
+    return out
+
+
+def write(entry: dict[str, Any], kept: list, out_dir: Path, title: str) -> None:
+    """ensemble.npz — ``time_s`` (n,) [s], ``member`` (m,) the indices of the members kept,
+    ``euler_angles_rad`` (m, n, 3), the envelope ``minimum_rad``, ``median_rad``,
+    ``maximum_rad``, ``std_rad`` and the ``spread_rad`` (n, 3), roll, pitch, yaw — and the
+    figure, when two members or more finished."""
+    if entry["angles"] is None:
+        return
+    from orchestrator.results import figures_predictability     # matplotlib: only to draw
+
+    index = [i for i, h in enumerate(kept) if h is not None]
+    times, members = aligned([kept[i] for i in index])
+    env = predictability.envelope(members)
+    arrays = {"time_s": times, "member": np.array(index), "euler_angles_rad": members,
+              "minimum_rad": env.minimum, "median_rad": env.median,
+              "maximum_rad": env.maximum, "std_rad": env.std, "spread_rad": env.spread}
+    atomic.write_with(out_dir / HISTORIES, lambda f: np.savez_compressed(f, **arrays))
+    figures_predictability.ensemble(times / entry["orbit_s"], env, entry, out_dir / FIGURE,
+                                    title)

@@ -1,5 +1,5 @@
-"""The ``ssps`` command — ``ssps run``, ``ssps reproduce``, ``ssps export-ssp``, ``ssps fmus
-build`` — and the only place where an outcome becomes an exit status.
+"""The ``ssps`` command — ``ssps run``, ``ssps converge``, ``ssps reproduce``, ``ssps
+export-ssp``, ``ssps fmus build`` — and the only place where an outcome becomes an exit status.
 
 Exit status: 0 success; 2 bad input (``BadInput``: message on stderr, nothing written): a bad
 key or value, a number out of its range or beyond the machine's caps, a bad profile file, SSP
@@ -42,21 +42,42 @@ def _run(args: argparse.Namespace) -> int:
     """``ssps run FILE``: a scenario file or an SSP archive, as one run plan, into its folder.
     Bad input is found before anything is written: the folder is checked before any work,
     the system is loaded (each FMU once) before the folder is claimed."""
+    plan, out = _plan(args.scenario, args.set, args.out)
+    with plan:
+        return _execute(plan, out, args.scheduler, plan.parallel)
+
+
+def _converge(args: argparse.Namespace) -> int:
+    """``ssps converge FILE``: a simulate scenario rerun at h, h/2, h/4 … over its
+    predictable window (``run.step_convergence``), its runs on the engine."""
+    from orchestrator.run.plan import from_scenario
+    from orchestrator.run.step_convergence import checked_runner
+    from orchestrator.scenario.file import load
+
+    scenario = load(args.scenario, args.set)
+    runner = checked_runner(scenario, args.levels, args.orbits)     # bad input: exit 2
+    out = args.out or DEFAULT_RESULTS / f"{scenario.name}_convergence"
+    check_writable(out)
+    with from_scenario(scenario) as plan:        # its system loads: bad input before work
+        return _execute(plan, out, args.scheduler, True, runner)
+
+
+def _execute(plan, out: Path, scheduler: str | None, parallel: bool, runner=None) -> int:
+    """Run ``plan`` (with ``runner``, or its kind's) into ``out`` on the engine of
+    ``scheduler`` (serial unless ``parallel``); the exit status."""
     # Imported after the arguments: bad input is reported without loading the solvers.
     from orchestrator.engine.cluster import engine_for
     from orchestrator.run.folder import run_into
 
-    plan, out = _plan(args.scenario, args.set, args.out)
-    with plan:
-        engine = engine_for(plan.parallel, args.scheduler)      # unreachable: exit 2
-        try:
-            with engine:
-                summary = run_into(plan, out)                # a busy folder: exit 2
-        except BadInput:
-            raise
-        except Exception:
-            traceback.print_exc()
-            return EXIT_FAILED
+    engine = engine_for(parallel, scheduler)               # unreachable: exit 2
+    try:
+        with engine:
+            summary = run_into(plan, out, runner)           # a busy folder: exit 2
+    except BadInput:
+        raise
+    except Exception:
+        traceback.print_exc()
+        return EXIT_FAILED
     return _status(plan.name, summary, out)
 
 
@@ -147,6 +168,23 @@ def _parser() -> argparse.ArgumentParser:
                      "ADDRESS (tcp://host:port); "
                      "default: an embedded 2-worker LocalCluster; 'none': serially")
     run.set_defaults(command=_run)
+    converge = commands.add_parser("converge", help="rerun a simulate scenario at h, h/2, h/4 "
+                                   "over its predictable window: observed orders and "
+                                   "Richardson's error estimates")
+    converge.add_argument("scenario", type=Path, help="scenario TOML file (kind simulate)")
+    converge.add_argument("--out", type=_folder,
+                          help="results folder (default results/<scenario name>_convergence)")
+    converge.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                          help="override a dotted key, e.g. simulation.solver=monolithic")
+    converge.add_argument("--levels", type=int, default=3, metavar="N",
+                          help="steps h, h/2, … h/2^(N-1), N from 3 to 5 (default 3)")
+    converge.add_argument("--orbits", type=float, metavar="X",
+                          help="the window in orbits (default: up to the earliest horizon of "
+                          "a twin at h)")
+    converge.add_argument("--scheduler", metavar="ADDRESS",
+                          help="the runs on the Dask scheduler at ADDRESS; default: an "
+                          "embedded 2-worker LocalCluster; 'none': serially")
+    converge.set_defaults(command=_converge)
     reproduce = commands.add_parser("reproduce", help="run every paper and Sun scenario and "
                                     "write report.md against the published numbers")
     reproduce.add_argument("--out", type=_folder, help="folder (default results/reproduce)")

@@ -1,7 +1,7 @@
-"""The figure of an ensemble (docs/predictability.md), on matplotlib ``Figure`` objects (Agg,
-no pyplot state): per Euler angle, its envelope over the members against the orbits (left)
-and the spread on a log axis with the threshold f A, the growth window and the horizon
-(right)."""
+"""The figures of predictability (docs/predictability.md), on matplotlib ``Figure`` objects
+(Agg, no pyplot state): an ensemble's — per Euler angle its envelope over the members against
+the orbits and its spread on a log axis with the threshold f A, the growth window and the
+horizon — and a step convergence's, the errors against the step on log–log axes."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -58,3 +58,41 @@ def _growth_label(angle: dict[str, Any]) -> str:
     return f"exponent {rate:.2f}" + (f" ± {error:.2f}" if error is not None else "") + \
         " per orbit"
 
+
+
+def convergence(entry: dict[str, Any], path: Path, title: str) -> None:
+    """Log–log against the step [s]: each angle's estimated history error [rad] over the
+    window (left) and the energy residual [1] (right), with slopes 1 and 2 through the
+    finest point."""
+    steps = np.array(entry["steps_s"])
+    fig = Figure(figsize=(10, 4.2), layout="constrained")
+    left, right = fig.subplots(1, 2)
+    for name, colour, marker in ANGLES:
+        errors = np.array(entry["angles"][name]["history"]["errors"])
+        shown = errors > 0                  # an exact history has no error to draw
+        left.loglog(steps[shown], errors[shown], color=colour, marker=marker, label=name)
+    _slopes(left, steps, [entry["angles"][a]["history"]["errors"][-1] for a, _, _ in ANGLES])
+    left.set_ylabel(f"estimated error over {entry['window_orbits']:.2f} orbits [rad]")
+    energy = entry.get("energy_residual")
+    if energy:
+        right.loglog(steps, energy["values"], color="k", marker="o", label="energy residual")
+        _slopes(right, steps, [energy["values"][-1]])
+    right.set_ylabel("energy residual |ΔE − W + D| / scale [1]")
+    for ax in (left, right):
+        ax.set_xticks(steps, [f"{h:g}" for h in steps])
+        ax.minorticks_off()
+        ax.set_xlabel("step h [s]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(f"{title}\nstep convergence within the predictable window", fontsize=9)
+    _save(fig, path)
+
+
+def _slopes(ax, steps: np.ndarray, finest: list[float]) -> None:
+    """Dotted lines of slope 1 and 2 through the largest of the ``finest`` values."""
+    anchor = max(f for f in finest if f > 0) if any(f > 0 for f in finest) else None
+    if anchor is None:
+        return
+    for order, style in ((1, ":"), (2, "--")):
+        ax.loglog(steps, anchor * (steps / steps[-1]) ** order, color="0.5", linestyle=style,
+                  linewidth=0.8, label=f"∝ h^{order}")

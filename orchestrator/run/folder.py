@@ -12,12 +12,12 @@ SIGTERM) is recorded too and raised again.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from components.structure.equilibrium import NoStableEquilibrium
 from orchestrator.results import histories, simulation_files, tables
 from orchestrator.results.records import simulation_summary, slave_failure
-from orchestrator.run import ensemble
+from orchestrator.run import ensemble, step_convergence
 from orchestrator.run.plan import RunPlan
 from orchestrator.run.statics import (DEFINITIONS, equilibrium_summary, modes_summary,
                                       no_equilibrium, plain, solve)
@@ -31,18 +31,20 @@ OUTPUTS = ("summary.json", "equilibrium_nodes.csv", "modes.csv", "sweep.csv",
            "deformation.png", "tension.png",
            *(f"modes_{definition}.png" for definition in DEFINITIONS), "sweep.png",
            *simulation_files.FILES, "amplitude_sweep.png", histories.HISTORIES,
-           *ensemble.FILES)
-PARTS = ("simulate", "sweep", "ensemble")      # summary entries that say if they completed
+           *ensemble.FILES, *step_convergence.FILES)
+# summary entries that say whether they completed
+PARTS = ("simulate", "sweep", "ensemble", "convergence")
 
 
-def run_into(plan: RunPlan, out: str | Path) -> dict[str, Any]:
-    """Run ``plan`` into the folder ``out`` (created and claimed); return its summary."""
+def run_into(plan: RunPlan, out: str | Path, runner: Callable | None = None) -> dict[str, Any]:
+    """Run ``plan`` into the folder ``out`` (created and claimed) — with ``runner`` (a function
+    like those of ``_RUNNERS``: ``ssps converge``'s) or its kind's —; return its summary."""
     with claimed(Path(out)) as folder:
         for name in OUTPUTS:
             (folder / name).unlink(missing_ok=True)
         summary = dict(plan.head)
         try:
-            _RUNNERS[plan.kind](plan, folder, summary)
+            (runner or _RUNNERS[plan.kind])(plan, folder, summary)
         except NoStableEquilibrium as exc:
             summary["error"] = no_equilibrium(exc)
         except BaseException as exc:             # a failure, a full disk, Ctrl-C, SIGTERM

@@ -39,18 +39,19 @@ def has_thermal_input(values: dict[str, Any]) -> bool:
 
 def without_thermal_input(scenario: Scenario) -> Scenario:
     """The same run with δT ≡ 0, as a simulate scenario named ``<name>_no_delta_T`` (a sweep
-    point's keys other than the sweep's own)."""
+    point's keys other than the sweep's own), alone (no ensemble)."""
     values = {k: v for k, v in scenario.values.items() if not k.startswith("sweep.")}
-    values |= THERMAL_OFF | {"scenario.kind": "simulate",
+    values |= THERMAL_OFF | {"ensemble.members": 1, "scenario.kind": "simulate",
                              "scenario.name": f"{scenario.name}_{NO_DELTA_T}",
                              "scenario.description": f"{scenario.description} — without δT"}
     return Scenario(scenario.path, values)
 
 
 def run_key(values: dict[str, Any]) -> tuple:
-    """What makes two runs the same run: every value but the scenario's name and the sweep's."""
+    """What makes two runs the same run: every value but the scenario's name, the sweep's
+    and the ensemble's (member 0 of an ensemble is the run)."""
     return tuple(sorted((k, repr(v)) for k, v in values.items()
-                        if not k.startswith(("scenario.", "sweep."))))
+                        if not k.startswith(("scenario.", "sweep.", "ensemble."))))
 
 
 def induced(history: History, reference: History) -> dict[str, float] | None:

@@ -8,7 +8,9 @@ import traceback
 from pathlib import Path
 from typing import Any
 
+from orchestrator.engine.cluster import DaskEngine
 from orchestrator.report import induced
+from orchestrator.report import predictability as report_predictability
 from orchestrator.report import sun as report_sun
 from orchestrator.report.convergence import convergence_section
 from orchestrator.report.markdown import EMPTY, fmt, table
@@ -27,7 +29,7 @@ from orchestrator.scenario.schema import RENAMED
 PAPER_SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios" / "paper"
 TABLE1_SCENARIO = "fig05_modes_leo"     # the paper's nominal configuration
 FIGURES = ("deformation", "tension", "modes_undamped", "modes_gyroscopic", "sweep",
-           "euler_angles", "slack", "deformation_history", "amplitude_sweep")
+           "euler_angles", "slack", "deformation_history", "amplitude_sweep", "predictability")
 
 _TABLE1_OURS = {
     "bus_mass": lambda v: v["bus.mass"], "panel_mass": lambda v: v["panel.mass"],
@@ -50,8 +52,9 @@ _TABLE1_OURS = {
 
 
 def reproduce(out_dir: str | Path, overrides: list[str] = ()) -> bool:
-    """Run the paper scenarios, then those of the Sun (``report_sun``), into
-    ``out_dir/<name>/`` and write ``out_dir/report.md``.
+    """Run the paper scenarios, then those of the Sun (``report_sun``), each simulation with
+    its twin, then the ensembles (``report_predictability``), into ``out_dir/<name>/`` on one
+    LocalCluster, and write ``out_dir/report.md``.
 
     ``overrides`` (``key=value``) apply to every scenario that has the key, e.g.
     ``simulation.orbits=0.1`` for a quick pass over the dynamics. The report ends with the
@@ -62,24 +65,33 @@ def reproduce(out_dir: str | Path, overrides: list[str] = ()) -> bool:
     order = list(PUBLISHED)
     paths = sorted(PAPER_SCENARIOS.glob("*.toml"),
                    key=lambda p: (order.index(p.stem) if p.stem in order else len(order), p.stem))
-    scenarios = [load(p, _applicable(p, overrides)) for p in paths]
-    sun = [load(p, _applicable(p, overrides)) for p in report_sun.scenario_paths()]
-    with claimed(Path(out_dir)) as out:
+    twin = report_predictability.twin
+    scenarios = [load(p, twin(load(p)) + _applicable(p, overrides)) for p in paths]
+    sun = [load(p, twin(load(p)) + _applicable(p, overrides))
+           for p in report_sun.scenario_paths()]
+    ensembles = [load(p, _applicable(p, overrides))
+                 for p in report_predictability.scenario_paths()]
+    # one LocalCluster for the twins, the ensembles and the sweeps
+    with claimed(Path(out_dir)) as out, DaskEngine():
         summaries = {s.name: log.timed(s.name, _run, s, out) for s in scenarios}
         sun_runs = {s.name: (s, log.timed(s.name, _run, s, out)) for s in sun}
+        ensemble_runs = {s.name: (s, log.timed(s.name, _run, s, out)) for s in ensembles}
         _progress("thermally induced motion (the runs without δT)")
         derived = log.timed("thermally induced motion", _with_induced, scenarios, summaries,
                             out)
         _progress("mesh convergence")
         convergence = log.timed("mesh convergence", convergence_section)
         path = out / "report.md"
+        predictable = report_predictability.section(
+            summaries | {name: summary for name, (_, summary) in sun_runs.items()},
+            ensemble_runs, out)
         report = (render(scenarios, derived, out)
-                  + "\n".join(report_sun.section(sun_runs, summaries, out) + convergence + [""]
-                              + log.section()))
+                  + "\n".join(report_sun.section(sun_runs, summaries, out) + predictable
+                              + convergence + [""] + log.section()))
         atomic.write_text(path, report + "\n")
     _progress(f"report in {path}")
     return all("error" not in s for s in summaries.values()) and all(
-        "error" not in s for _, s in sun_runs.values())
+        "error" not in s for _, s in [*sun_runs.values(), *ensemble_runs.values()])
 
 
 def _progress(text: str) -> None:
@@ -146,6 +158,7 @@ def _section(scenario: Scenario, summary: dict, out: Path) -> list[str]:
     if "error" in summary:
         lines += [f"**Run failed:** {summary['error']}", ""]
     lines += _simulated(summary)
+    lines += report_predictability.twin_lines(summary)
     lines += _published_table(PUBLISHED.get(scenario.name, ()), summary, out / scenario.name)
     if "sweep" in summary:
         lines += sweep_table(summary["sweep"], summary.get("induced"))

@@ -19,6 +19,9 @@ import numpy as np
 
 FRACTION = 0.1           # f: a spread of 10 % of the amplitude ends the deterministic answer
 ROUND_OFF = 1e-12        # [1] of the amplitude: below it a spread is rounding, not the nudge
+# blocks a fit needs: three give a slope and its error; two orbits of fig19a gave 0.6 per
+# orbit in yaw from the rise of its first libration (3.8 orbits long), ten give 0.006
+MIN_BLOCKS = 3
 
 
 @dataclass(frozen=True)
@@ -69,7 +72,7 @@ def distribution(values: np.ndarray) -> dict[str, float | list[float]]:
 @dataclass(frozen=True)
 class Growth:
     """The growth of one quantity's spread: ``exponent`` λ [1/s] with its standard error
-    (None with fewer than two blocks in the window; the error needs three), the ``window``
+    (None with fewer than ``MIN_BLOCKS`` blocks in the window), the ``window``
     (t_start, t_end) [s] it was fitted over, the ``horizon`` [s] (None: the spread stayed
     below the threshold for the whole run), the ``amplitude`` A and ``threshold`` f A."""
 
@@ -117,20 +120,18 @@ def growth(times: np.ndarray, s: np.ndarray, amp: float, block: float,
     start = low[-1] + 1 if low.size else 0          # the blocks above the floor, up to end
     window = slice(start, end)
     n = int(end - start)
-    if n < 2:
+    if n < MIN_BLOCKS:
         return Growth(None, None, None, horizon, float(amp), float(threshold), n)
     exponent, error = _slope(at[window], np.log(peak[window]))
     return Growth(exponent, error, (float(at[start]), float(at[end - 1])), horizon,
                   float(amp), float(threshold), n)
 
 
-def _slope(x: np.ndarray, y: np.ndarray) -> tuple[float, float | None]:
-    """The least-squares slope of y(x) and its standard error (None from two points)."""
+def _slope(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    """The least-squares slope of y(x) (three points or more) and its standard error."""
     xm = x - x.mean()
     sxx = float(np.dot(xm, xm))
     slope = float(np.dot(xm, y - y.mean()) / sxx)
-    if x.size < 3:
-        return slope, None
     residual = y - y.mean() - slope * xm
     return slope, float(np.sqrt(np.dot(residual, residual) / (x.size - 2) / sxx))
 

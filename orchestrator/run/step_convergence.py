@@ -1,7 +1,7 @@
-"""``ssps converge SCENARIO`` (docs/running.md): a simulate scenario rerun at h, h/2, h/4 (``levels``) over its
-predictable window, with the observed order and Richardson's estimate of the error of each
-reported quantity (docs/predictability.md §3): the angles' histories and maxima within the
-window, and the energy balance.
+"""``ssps converge SCENARIO`` (docs/running.md): a simulate scenario rerun at h, h/2, h/4
+(``levels``) over its predictable window, with the observed order and Richardson's estimate of
+the error of each reported quantity (docs/predictability.md §3): the angles' histories and
+maxima within the window, and the energy balance.
 
 The window is ``orbits`` when given, else the run up to the earliest horizon of a twin at h
 (``ensemble``: the run and its twin nudged by the scenario's ensemble sizes), else the whole

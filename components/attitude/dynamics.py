@@ -264,7 +264,7 @@ _RATE_PROBE = 1e-9         # [rad/s]: and in θ̇ (rates ~1e-6 rad/s)
 
 
 @njit(cache=True)
-def _acceleration_jacobians(euler, rates, jx, jy, jz, orbit_rate, torque):
+def acceleration_jacobians(euler, rates, jx, jy, jz, orbit_rate, torque):
     """(∂F/∂θ, ∂F/∂θ̇, ∂F/∂τ) of θ̈ = F(θ, θ̇, τ) by central differences: F is affine in
     τ, and smooth in θ and θ̇ at the probes above (round-off ~1e-11 of each Jacobian)."""
     out = np.zeros((3, 3, 3))
@@ -307,7 +307,7 @@ def step_response(euler, rates, accelerations, h, substeps, jx, jy, jz, orbit_ra
     if status != CONVERGED:
         return theta, rate, acc, response, status
     if substeps == 1:
-        f_theta, f_rate, f_torque = _acceleration_jacobians(theta, rate, jx, jy, jz,
+        f_theta, f_rate, f_torque = acceleration_jacobians(theta, rate, jx, jy, jz,
                                                             orbit_rate, torque_end)
         system = np.eye(3) - BETA * h * h * f_theta - GAMMA * h * f_rate
         return theta, rate, acc, np.linalg.solve(system, f_torque), status

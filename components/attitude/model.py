@@ -8,9 +8,10 @@ import numpy as np
 
 from ..orbit import DEFAULT_ALTITUDE, CircularOrbit
 from ..ports import RESPONSE_UNIT, SUBSTEP, Port, PortedComponent, pick
-from .dynamics import (CONVERGED, attitude_invariants, euler_angle_accelerations,
-                       jacobi_integral, newmark_substeps, raise_for_status,
-                       state_from_euler_rates, step_response, torque_power)
+from ..linear import LinearModel
+from .dynamics import (CONVERGED, acceleration_jacobians, attitude_invariants,
+                       euler_angle_accelerations, jacobi_integral, newmark_substeps,
+                       raise_for_status, state_from_euler_rates, step_response, torque_power)
 
 # default principal moments [kg m²]: the paper's system flat and aligned (Table 1: Ix = Ipx +
 # μ_r l_v², Iy = Ipy + μ_r l_v², Iz = Ipx + Ipy, docs/physics.md); a scenario passes the inertia
@@ -205,6 +206,26 @@ class Attitude(PortedComponent):
         out.update(zip(("angular_momentum_x", "angular_momentum_y", "angular_momentum_z"),
                        momentum))
         return pick(out, names)
+
+    def linear_model(self) -> LinearModel:
+        """θ̈ = F(θ, θ̇, τ) linearised about the current state and inputs (docs/linearization.md
+        §2): states θ [rad], θ̇ [rad/s]; inputs the coupling and the external torque [N m]
+        (both enter as τ); outputs θ, θ̇ and θ̈ [rad/s²], which the torque feeds through.
+        The orbit rate is held."""
+        self._check_initialized()
+        jx, jy, jz = self.principal_moments.tolist()
+        f_theta, f_rate, f_torque = acceleration_jacobians(
+            self.theta[0], self.theta[1], jx, jy, jz, self._orbit_rate(), self._torque())
+        zero, eye = np.zeros((3, 3)), np.eye(3)
+        a = np.block([[zero, eye], [f_theta, f_rate]])
+        b = np.block([[zero, zero], [f_torque, f_torque]])
+        c = np.block([[eye, zero], [zero, eye], [f_theta, f_rate]])
+        d = np.block([[zero, zero], [zero, zero], [f_torque, f_torque]])
+        states = _THETA_OUTPUTS[:6]
+        inputs = _TORQUES + _EXTERNAL_TORQUES
+        return LinearModel(a, b, c, d, states, inputs, _THETA_OUTPUTS,
+                           x0=self.theta[:2].ravel(), u0=[self.inputs[n] for n in inputs],
+                           y0=self.theta.ravel(), dx0=self.theta[1:].ravel())
 
     def _external(self) -> np.ndarray:
         """The external torque input now [N m]."""

@@ -16,12 +16,14 @@ turns by θ̇ h ~ 1e-5 rad a step), not in the Sun (n h ~ 1e-3 rad a step).
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 
 import numpy as np
 
 from components.frames import dcm_BO
+from components.linear import LinearModel
 from components.structure.equilibrium import solve_equilibrium
 from components.structure.modes import natural_modes, rayleigh_beta
 from components.newmark import BETA, GAMMA
@@ -30,6 +32,7 @@ from components.ports import (RESPONSE_UNIT, SUBSTEP, Port, PortedComponent, Ran
                               parameter_ports)
 from components.structure.dynamics import PanelDynamics, PanelState
 from components.structure.floating_frame import FloatingFrameModel
+from components.structure.linear import panel_linear_model
 from components.structure.step_data import OUTPUT_SCALARS
 from components.structure.params import PARAMETERS, StructureParams
 from components.structure.radiation_pressure import (ALUMINIUM_FACE, CELL_FACE,
@@ -308,6 +311,22 @@ class Structure(PortedComponent):
         self.inputs.update(zip(_SIGNALS, np.asarray(theta, float).T.ravel().tolist()))
         self.previous_inputs = dict(self.inputs)
         self.time = float(t)
+
+    def linear_model(self) -> LinearModel:
+        """The panel rows linearised about the current state with its taut set held
+        (``structure.linear``; after ``initialize``: the static equilibrium's), the operating
+        point the state, the inputs and the outputs now."""
+        if self.dynamics is None:
+            raise RuntimeError("Structure: call initialize(t0) before linear_model")
+        if self.radiates:
+            raise ValueError("Structure: radiation_pressure = 'on': the radiation pressure's "
+                             "load is not linearised")
+        model = panel_linear_model(self.dynamics, self.dynamics.taut(self.state.d))
+        values = self.outputs(model.outputs)
+        return dataclasses.replace(model, x0=np.concatenate([self.state.d, self.state.v]),
+                                   u0=[self.inputs[name] for name in model.inputs],
+                                   y0=[values[name] for name in model.outputs],
+                                   dx0=np.concatenate([self.state.v, self.state.a]))
 
     def outputs(self, names=None) -> dict:
         if self.dynamics is None:

@@ -116,7 +116,10 @@ def _gyroscopic(stiffness, mass, gyro, count):
     return lam[keep].imag, vec[:n, keep]
 
 
-def _mode(model: FloatingFrameModel, omega: float, vector: np.ndarray, kind: str) -> Mode:
+def energy_shares(model: FloatingFrameModel, vector: np.ndarray) -> tuple[dict, str]:
+    """(kinetic-energy shares, label) of a mode shape ``vector`` [roll, pitch, yaw, δ] (complex
+    for the gyroscopic problem): M_ii |q_i|² / qᴴMq for the angles, q_δᴴ M̃ q_δ / qᴴMq for the
+    panel; the largest names the mode (panel → "bending")."""
     mass = model.mass
     total = np.real(np.vdot(vector, mass @ vector))
     diag = mass.sparse.diagonal()
@@ -126,9 +129,14 @@ def _mode(model: FloatingFrameModel, omega: float, vector: np.ndarray, kind: str
     panel[:N_ATTITUDE] = 0.0
     shares["panel"] = float(np.real(np.vdot(panel, mass @ panel)) / total)
     label = max(shares, key=shares.get)
+    return shares, "bending" if label == "panel" else label
+
+
+def _mode(model: FloatingFrameModel, omega: float, vector: np.ndarray, kind: str) -> Mode:
+    shares, label = energy_shares(model, vector)
     shape = _real_shape(vector)
-    return Mode(float(omega / (2.0 * np.pi)), "bending" if label == "panel" else label,
-                shares, vector, model.tether_w(shape), kind)
+    return Mode(float(omega / (2.0 * np.pi)), label, shares, vector, model.tether_w(shape),
+                kind)
 
 
 def _real_shape(vector: np.ndarray) -> np.ndarray:

@@ -9,13 +9,18 @@ another's.
 
     continuous (dt = 0):  ẋ = A x + B u,          y = C x + D u
     discrete (dt > 0):    x[k+1] = A x[k] + B u[k], y[k] = C x[k] + D u[k]  (period dt [s])
+
+Every module of components/ is imported in every FMU (``fmus.facade``): scipy.signal, whose
+import made one C-host run in five of an FMU crash (SIGSEGV, measured on the Attitude FMU),
+is therefore not used here nor in any component; the hold is the exponential of
+[[A, B], [0, 0]] dt (scipy.linalg).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.signal
+import scipy.linalg
 
 
 @dataclass(frozen=True)
@@ -57,10 +62,13 @@ class LinearModel:
         samples (zero-order hold, exact: the matrix exponential of [[A, B], [0, 0]] dt)."""
         if self.dt:
             raise ValueError(f"LinearModel: already discrete (dt = {self.dt!r} s)")
-        a, b, c, d, _ = scipy.signal.cont2discrete((self.A, self.B, self.C, self.D), dt,
-                                                   method="zoh")
-        return LinearModel(a, b, c, d, self.states, self.inputs, self.outputs, float(dt),
-                           self.x0, self.u0, self.y0, dt * self.dx0)
+        n, m = self.B.shape
+        augmented = np.zeros((n + m, n + m))
+        augmented[:n, :n], augmented[:n, n:] = self.A, self.B
+        held = scipy.linalg.expm(augmented * dt)
+        return LinearModel(held[:n, :n], held[:n, n:], self.C, self.D, self.states,
+                           self.inputs, self.outputs, float(dt), self.x0, self.u0, self.y0,
+                           dt * self.dx0)
 
     def poles(self) -> np.ndarray:
         """The eigenvalues of A as continuous-time poles s [1/s]: those of A, or ln z / dt of

@@ -1,5 +1,5 @@
 """The ``ssps`` command — ``ssps run``, ``ssps reproduce``, ``ssps export-ssp``, ``ssps fmus
-build`` — and the only place where an outcome becomes an exit status.
+build``, ``ssps linearize`` — and the only place where an outcome becomes an exit status.
 
 Exit status: 0 success; 2 bad input (``BadInput``: message on stderr, nothing written): a bad
 key or value, a number out of its range or beyond the machine's caps, a bad profile file, SSP
@@ -122,6 +122,21 @@ def _fmus_build(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _linearize(args: argparse.Namespace) -> int:
+    from orchestrator.run.linearize import command
+
+    return command(args.scenario, args.out, args.set, args.node, args.output)
+
+
+def _node(text: str) -> tuple[int, int]:
+    """A tether node ``i,j``."""
+    try:
+        i, j = (int(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a node i,j") from None
+    return i, j
+
+
 def _folder(text: str) -> Path:
     """A folder argument; '' is refused (it meant the current folder, whose summary.json a
     run then deleted)."""
@@ -159,6 +174,19 @@ def _parser() -> argparse.ArgumentParser:
                                      "component (skipped when newer than its sources)")
     build.add_argument("--out", type=_folder, help="folder (default fmus/dist)")
     build.set_defaults(command=_fmus_build)
+    linear = commands.add_parser("linearize", help="the linear model (A, B, C, D) of a simulate "
+                                 "scenario's system about its equilibrium: .npz and .mat")
+    linear.add_argument("scenario", type=Path, help="scenario TOML file (kind simulate)")
+    linear.add_argument("--out", type=_folder,
+                        help="results folder (default results/<scenario name>_linear)")
+    linear.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a dotted key, e.g. tethers.diameter=2e-4")
+    linear.add_argument("--node", action="append", type=_node, metavar="I,J",
+                        help="a tether node whose w and tension are outputs (repeatable; "
+                        "default: the centre, a corner and two edge middles)")
+    linear.add_argument("--output", action="append", default=[], metavar="NAME",
+                        help="another output by name, e.g. Structure.torque_y")
+    linear.set_defaults(command=_linearize)
     export = commands.add_parser("export-ssp", help="write a simulate scenario as an SSP 1.0 "
                                  "archive (SystemStructure.ssd + the FMUs in resources/)")
     export.add_argument("scenario", type=Path, help="scenario TOML file (kind simulate)")

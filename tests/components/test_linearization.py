@@ -12,7 +12,7 @@ from components.orbit import CircularOrbit
 from components.structure.model import Structure
 from components.structure.modes import natural_modes
 from components.structure.equilibrium import solve_equilibrium
-from orchestrator.linearize import system_model
+from orchestrator.run.linearize import system_model
 
 N_LEO = CircularOrbit.from_altitude(500e3).rate
 AXES = ("roll", "pitch", "yaw")

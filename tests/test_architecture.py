@@ -73,6 +73,21 @@ def test_no_component_imports_another():
     assert not bad, "; ".join(bad)
 
 
+def test_no_component_imports_scipy_signal():
+    """Every module of components/ is imported in every FMU (fmus.facade): with scipy.signal
+    among them the Attitude FMU crashed (SIGSEGV) in 3 of 16 runs of the C host
+    (tests/fmus/test_c_host.py), without it in none of 20 (components/linear.py)."""
+    bad = []
+    for path in sorted((REPO / "components").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                     [f"{node.module}." + a.name for a in node.names]
+                     if isinstance(node, ast.ImportFrom) and node.module else [])
+            bad += [f"{path.relative_to(REPO)}: {n}" for n in names
+                    if n == "scipy.signal" or n.startswith("scipy.signal.")]
+    assert not bad, "; ".join(bad)
+
+
 def test_layers_import_only_the_layers_below():
     """components/ imports neither fmus/ nor orchestrator/; fmus/ does not import
     orchestrator/."""

@@ -23,6 +23,7 @@ from typing import Any, Callable, Mapping, Protocol
 
 from components.attitude.model import Attitude
 from components.attitude.quaternion import AttitudeQuaternion
+from components.controller.model import AttitudeController
 from components.environment.model import Environment
 from components.orbit import EARTH_RADIUS, EARTH_SPHERE_OF_INFLUENCE
 from components.ports import RESPONSE_UNITS, PortedComponent, Range
@@ -148,10 +149,21 @@ SUN_CONNECTIONS = (
     *(Connection(f"Attitude.{a}", f"Thermal.{a}") for a in ("roll", "pitch", "yaw")),
     *(Connection(f"Environment.{s}", f"Structure.{s}") for s in _SUN),
 )
+# The paper's system under attitude control (docs/linearization.md §3): the controller reads
+# the Euler angles and rates and its torque acts on the bus, the Attitude's external torque.
+CONTROL_COMPONENTS = ("Environment", "AttitudeController", "Attitude", "Structure")
+CONTROL_CONNECTIONS = (
+    *DEFAULT_CONNECTIONS,
+    *(Connection(f"Attitude.{a}{s}", f"AttitudeController.{a}{s}")
+      for a in ("roll", "pitch", "yaw") for s in ("", "_rate")),
+    *(Connection(f"AttitudeController.torque_{ax}", f"Attitude.external_torque_{ax}")
+      for ax in "xyz"),
+)
 # a scenario's ``system.preset``: {name: (components in the order of initialisation,
 # connections)}
 PRESETS = {"paper": (DEFAULT_COMPONENTS, DEFAULT_CONNECTIONS),
-           "sun": (SUN_COMPONENTS, SUN_CONNECTIONS)}
+           "sun": (SUN_COMPONENTS, SUN_CONNECTIONS),
+           "control": (CONTROL_COMPONENTS, CONTROL_CONNECTIONS)}
 
 
 # ---------------------------------------------------------------- our components
@@ -253,6 +265,21 @@ _ATTITUDE_KEYS = {
                                        "integrator (absent: the communication step)", substep),
 }
 
+def _controller_keys() -> dict[str, Key]:
+    """``[control]``: the attitude controller's law (bandwidth, damping, integral, notches,
+    saturation, sample period), from its ports; the inertia is the structure's."""
+    return {f"control.{p.name}": port_key(p) for p in AttitudeController.ports("parameter")
+            if not p.name.startswith("I")}
+
+
+def _controller_parameters(scenario: ScenarioView) -> dict[str, Any]:
+    """The ``[control]`` keys and the scenario's rigid inertia, for which the gains are
+    designed."""
+    ix, iy, iz = scenario.physics().params.rigid_inertia
+    return {key.partition(".")[2]: scenario.values[key] for key in _controller_keys()} | {
+        "Ixx": ix, "Iyy": iy, "Izz": iz}
+
+
 for _entry in (
         ComponentEntry("Structure", Structure, FMUS_DIR / "structure_fmu.py", _structure_keys(),
                        _structure_parameters, RESPONSE_UNITS),
@@ -264,7 +291,10 @@ for _entry in (
                        _attitude_parameters, RESPONSE_UNITS),
         ComponentEntry("AttitudeQuaternion", AttitudeQuaternion,
                        FMUS_DIR / "attitude_quaternion_fmu.py", _ATTITUDE_KEYS,
-                       _attitude_parameters)):
+                       _attitude_parameters),
+        ComponentEntry("AttitudeController", AttitudeController,
+                       FMUS_DIR / "controller_fmu.py", _controller_keys(),
+                       _controller_parameters)):
     register(_entry)
 
 

@@ -71,8 +71,9 @@ BASE_SCHEMA: dict[str, Key] = {
                       "run at every combination (cartesian product, the first key slowest)"),
     "sweep.analysis": Key(str, "", "per point", choices=SWEEP_ANALYSES, default="modes"),
     "system.preset": Key(str, "", "the system the others change: 'paper' (Environment, "
-                         "Attitude, Structure) or 'sun' (with the Thermal component's δT and "
-                         "the Sun to the Structure)", choices=tuple(registry.PRESETS),
+                         "Attitude, Structure), 'sun' (with the Thermal component's δT and "
+                         "the Sun to the Structure) or 'control' (with the AttitudeController's "
+                         "torque on the bus)", choices=tuple(registry.PRESETS),
                          default="paper"),
     "system.components": Key(dict, "", "components added to the preset system or replacing "
                              "one: {instance name: registered component, or an .fmu file}"),

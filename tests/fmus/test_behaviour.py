@@ -6,10 +6,12 @@ import pytest
 from fmpy.fmi2 import fmi2Error, fmi2True
 
 from components.attitude.model import Attitude
+from components.controller.model import AttitudeController
 from components.environment.model import Environment
 from components.structure.model import Structure
 
-COMPONENTS = {"Structure": Structure, "Environment": Environment, "Attitude": Attitude}
+COMPONENTS = {"Structure": Structure, "Environment": Environment, "Attitude": Attitude,
+              "AttitudeController": AttitudeController}
 
 
 def input_sequence(name, k):
@@ -20,6 +22,9 @@ def input_sequence(name, k):
         pitch = 1e-3 * math.sin(0.2 * k)
         return {"pitch": pitch, "pitch_rate": 2e-4 * math.cos(0.2 * k),
                 "temperature_difference": -5.0 + 0.2 * k}
+    if name == "AttitudeController":
+        return {"roll": 1e-3 * math.sin(0.3 * k), "pitch_rate": 1e-5 * math.cos(0.2 * k),
+                "yaw_command": 1e-4 * k}
     return {}
 
 
@@ -27,6 +32,9 @@ CASES = {  # name: (parameters, step [s], steps)
     "Attitude": ({"pitch0": 1e-3, "roll_rate0": 1e-6}, 5.0, 12),
     "Environment": ({"true_anomaly0": 0.3}, 50.0, 12),
     "Structure": ({"damping_ratio": 0.01}, 5.0, 4),
+    # two steps a sample; an integral, a notch, and the saturation reached in yaw
+    "AttitudeController": ({"sample_period": 10.0, "integral_ratio": 0.3,
+                            "notch1_frequency": 0.05, "max_torque": 2e7}, 5.0, 12),
 }
 
 

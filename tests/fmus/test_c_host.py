@@ -35,6 +35,9 @@ CASES = {  # name: (step [s], Real parameters and inputs set in initialization m
     "AttitudeQuaternion": (5.0, {"pitch0": 1e-3, "torque_x": 1e3}),
     "Thermal": (10.0, {"sun_x": -0.6, "sun_z": -0.8, "pitch": 0.1, "orbit_radius": 6878.137e3,
                        "orbit_rate": 1.1068e-3}),
+    "AttitudeController": (5.0, {"roll": 1e-3, "pitch_rate": 1e-6, "yaw_command": 2e-3,
+                                 "integral_ratio": 0.3, "notch1_frequency": 0.05,
+                                 "sample_period": 20.0}),
 }
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+import scipy.linalg
 
 from components.coupled.monolithic import MonolithicSolver
 from components.linear import LinearModel
@@ -344,3 +345,25 @@ def command(scenario_path, out, overrides, nodes, outputs) -> int:
     print(f"ssps: {scenario.name}: linear model ({len(lin.model.states)} states, "
           f"{len(lin.model.inputs)} inputs, {len(lin.model.outputs)} outputs) in {out}")
     return 0
+
+
+def response(model: LinearModel, u: np.ndarray, h: float | None = None) -> np.ndarray:
+    """The outputs (k + 1, p) [deviations] of ``model`` from rest under the input samples
+    ``u`` (k + 1, m) every ``h`` [s]: a sampled model's recursion (h its period), a
+    continuous one's trapezoidal rule — the Newmark average acceleration every component
+    steps with, exactly, on a linear system (docs/linearization.md §4)."""
+    u = np.asarray(u, float)
+    n = len(model.states)
+    x, states = np.zeros(n), [np.zeros(n)]
+    if model.dt:
+        for k in range(len(u) - 1):
+            x = model.A @ x + model.B @ u[k]
+            states.append(x)
+    else:
+        left = np.eye(n) - 0.5 * h * model.A
+        lu = scipy.linalg.lu_factor(left)
+        right = np.eye(n) + 0.5 * h * model.A
+        for k in range(len(u) - 1):
+            x = scipy.linalg.lu_solve(lu, right @ x + 0.5 * h * model.B @ (u[k] + u[k + 1]))
+            states.append(x)
+    return np.array(states) @ model.C.T + u @ model.D.T

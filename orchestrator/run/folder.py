@@ -29,7 +29,8 @@ from orchestrator.safety.interrupts import STOPPED, ctrl_c
 OUTPUTS = ("summary.json", "equilibrium_nodes.csv", "modes.csv", "sweep.csv",
            "deformation.png", "tension.png",
            *(f"modes_{definition}.png" for definition in DEFINITIONS), "sweep.png",
-           *simulation_files.FILES, "amplitude_sweep.png", histories.HISTORIES)
+           *simulation_files.FILES, "amplitude_sweep.png", histories.HISTORIES,
+           "closed_loop.csv", "closed_loop.png")
 
 
 def run_into(plan: RunPlan, out: str | Path) -> dict[str, Any]:

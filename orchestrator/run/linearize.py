@@ -154,7 +154,7 @@ def operating_point(scenario) -> tuple[dict, list[tuple[str, str]]]:
     """The scenario's components constructed at rest (Euler-angle rates 0: the initial rates
     of Table 2 are a disturbance of the equilibrium, not part of it) and initialised at t0
     together (``MonolithicSolver.initialize``), and the system's links."""
-    description = scenario.structure
+    description = scenario.structure()
     components = {}
     for name, element in description.elements.items():
         if element.entry is None:
@@ -230,16 +230,18 @@ def angle_offset(system: LinearModel, components: dict) -> float:
 
 # ---------------------------------------------------------------- poles and files
 
-def poles(lin: Linearization) -> list[dict]:
+def poles(lin: Linearization, outputs: list[str] | None = None) -> list[dict]:
     """Every pole of the model as continuous-time s [1/s] (a sampled model's ln z / T), one
     per complex pair, slowest first: frequency [Hz], damping ratio −Re s / |s| [1], and the
     mode's label and kinetic-energy shares (``structure.modes.energy_shares``) when the
-    system has the panel and the rigid body."""
+    system has the panel and the rigid body; with ``outputs`` (names of the system's), its
+    ``shape`` C φ there too (complex, for a modal filter; not JSON)."""
     model = lin.system
     z, vectors = np.linalg.eig(model.A)
     s = np.log(z.astype(complex)) / model.dt if model.dt else z
     keep = [k for k in np.argsort(np.abs(s)) if s[k].imag >= 0.0]
     share_of = _sharer(lin)
+    rows = [model.outputs.index(o) for o in outputs or ()]
     out = []
     for k in keep:
         entry = {"frequency_Hz": float(abs(s[k].imag) / (2.0 * np.pi)),
@@ -248,6 +250,8 @@ def poles(lin: Linearization) -> list[dict]:
                  "real_rad_s": float(s[k].real), "imag_rad_s": float(s[k].imag)}
         if share_of is not None:
             entry["shares"], entry["label"] = share_of(vectors[:, k])
+        if rows:
+            entry["shape"] = model.C[rows] @ vectors[:, k]
         out.append(entry)
     return out
 

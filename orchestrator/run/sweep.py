@@ -28,6 +28,10 @@ def sweep_point(path: str, values: dict[str, Any], analysis: str) -> dict[str, A
     ``histories.History``, kept beside the summary). NoStableEquilibrium, or a simulation that
     fails, is the entry's ``error``; any other exception is the engine's to report."""
     point = Scenario(Path(path), values)
+    if analysis == "closed_loop":
+        from orchestrator.run import closed_loop
+
+        return closed_loop.sweep_point(point)
     if analysis == "simulate":
         with from_scenario(point, "simulate") as plan:
             sim = plan.simulate(progress=False)      # the sweep draws its own bar
@@ -98,6 +102,13 @@ def run_sweep(plan: RunPlan, out_dir: Path, out: dict[str, Any]) -> None:
     scenario = plan.scenario
     if scenario.values["sweep.analysis"] == "simulate":
         _run_simulation_sweep(scenario, out_dir, out)
+        return
+    if scenario.values["sweep.analysis"] == "closed_loop":
+        from orchestrator.run import closed_loop
+
+        out["sweep"] = sweep_summary(scenario, entries(scenario))
+        with interrupts.shielded():
+            closed_loop.write_sweep(out["sweep"], out_dir, scenario.description)
         return
     sweep = out["sweep"] = sweep_summary(scenario, entries(scenario))
     if sweep["complete"] and all("error" in p for p in sweep["points"]):

@@ -27,8 +27,8 @@ from orchestrator.safety import caps
 from orchestrator.safety.errors import BadInput, named
 from orchestrator.scenario.keys import substep_complaint, type_complaint
 from orchestrator.scenario.physics import PhysicsInputs, physics_inputs
-from orchestrator.scenario.schema import (DYNAMIC_SECTIONS, EXCLUSIVE, FMU_KEYS, KINDS, RENAMED,
-                                          schema, sweepable)
+from orchestrator.scenario.schema import (DYNAMIC_ANALYSES, DYNAMIC_SECTIONS, EXCLUSIVE,
+                                          FMU_KEYS, KINDS, RENAMED, schema, sweepable)
 from orchestrator.scenario.structure import SystemStructure, describe, fmu_file
 
 
@@ -54,7 +54,8 @@ class Scenario:
     @property
     def dynamic(self) -> bool:
         """A time integration: a simulation, or a sweep of simulations."""
-        return self.kind == "simulate" or self.values.get("sweep.analysis") == "simulate"
+        return (self.kind == "simulate"
+                or self.values.get("sweep.analysis") in DYNAMIC_ANALYSES)
 
     def physics(self) -> PhysicsInputs:
         """The scenario's ``StructureParams``, orbit and δT (``physics.physics_inputs``),
@@ -248,7 +249,8 @@ def _completed(values: dict[str, Any], path: Path) -> dict[str, Any]:
     done = {"scenario.name": path.stem}
     if "orbit.radius" not in values:
         done["orbit.altitude"] = DEFAULT_ALTITUDE
-    dynamic = values["scenario.kind"] == "simulate" or values.get("sweep.analysis") == "simulate"
+    dynamic = (values["scenario.kind"] == "simulate"
+               or values.get("sweep.analysis") in DYNAMIC_ANALYSES)
     misplaced = sorted(k for k in values if k.split(".")[0] in DYNAMIC_SECTIONS)
     if misplaced and not dynamic:
         raise BadInput(f"{path}: {misplaced[0]} = {shown(values[misplaced[0]])}: only for "

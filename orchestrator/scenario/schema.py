@@ -18,7 +18,8 @@ from orchestrator.scenario.keys import (Key, at_least_one, at_most_chars, folder
                                         positive, substep)
 
 KINDS = ("equilibrium", "modes", "sweep", "simulate")
-SWEEP_ANALYSES = ("equilibrium", "modes", "simulate")
+SWEEP_ANALYSES = ("equilibrium", "modes", "simulate", "closed_loop")
+DYNAMIC_ANALYSES = ("simulate", "closed_loop")          # sweeps whose points simulate
 SOLVERS = ("cosim", "monolithic")
 EXTRAPOLATIONS = ("auto", "zoh", "linear")
 DYNAMIC_SECTIONS = ("simulation", "initial", "system")   # only for simulate runs

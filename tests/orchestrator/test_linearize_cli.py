@@ -11,7 +11,7 @@ import pytest
 import scipy.io
 
 from orchestrator.cli import main
-from orchestrator.linearize import load_state_space
+from orchestrator.run.linearize import load_state_space
 
 REPO = Path(__file__).resolve().parents[2]
 FIG19A = REPO / "scenarios" / "paper" / "fig19a_dynamics_leo.toml"

@@ -18,10 +18,10 @@ import numpy as np
 import pytest
 
 from components.orbit import CircularOrbit
-from orchestrator import registry
-from orchestrator.linearize import linearize, response
-from orchestrator.scenario import load
-from orchestrator.simulate import simulate
+from orchestrator.run.linearize import linearize, response
+from orchestrator.scenario import registry
+from orchestrator.scenario.file import load
+from tests.runs import simulated
 
 REPO = Path(__file__).resolve().parents[2]
 TOY = REPO / "tests" / "toy"
@@ -53,8 +53,8 @@ def plant():
 
 
 def nonlinear(sets: list[str]) -> dict[str, np.ndarray]:
-    run = simulate(load(FIG19A, SMALL + sets), progress=False)
-    assert run.complete and run.result.note is None
+    run = simulated(load(FIG19A, SMALL + sets))
+    assert run.result.complete and run.result.note is None
     assert np.all(run.records["Structure.slack_count"] == 0), "a tether went slack"
     w = run.fields["w"].reshape(len(run.times), -1)
     nx, ny = run.fields["w"].shape[1:]
@@ -109,6 +109,6 @@ def test_a_temperature_step_is_the_linear_response(plant, tmp_path):
     table.write_text(f"0.0,0.0\n{nu!r},-0.05\n6.0,-0.05\n{2 * np.pi!r},0.0\n",
                      encoding="utf-8")
     worst, scale = difference(plant, "Environment.temperature_difference", -0.05,
-                              [f"thermal.profile={str(table)!r}"])
+                              [f"delta_T.profile={str(table)!r}"])
     assert scale > 1e-3, "the step deflects the panel"
     assert worst < 1e-9 * scale, f"{worst:.3e} against a response of {scale:.3e} m"

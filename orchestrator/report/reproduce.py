@@ -8,6 +8,7 @@ import traceback
 from pathlib import Path
 from typing import Any
 
+from orchestrator.report import control as report_control
 from orchestrator.report import induced
 from orchestrator.report import sun as report_sun
 from orchestrator.report.convergence import convergence_section
@@ -50,8 +51,8 @@ _TABLE1_OURS = {
 
 
 def reproduce(out_dir: str | Path, overrides: list[str] = ()) -> bool:
-    """Run the paper scenarios, then those of the Sun (``report_sun``), into
-    ``out_dir/<name>/`` and write ``out_dir/report.md``.
+    """Run the paper scenarios, then those of the Sun (``report_sun``) and of attitude control
+    (``report_control``), into ``out_dir/<name>/`` and write ``out_dir/report.md``.
 
     ``overrides`` (``key=value``) apply to every scenario that has the key, e.g.
     ``simulation.orbits=0.1`` for a quick pass over the dynamics. The report ends with the
@@ -64,9 +65,11 @@ def reproduce(out_dir: str | Path, overrides: list[str] = ()) -> bool:
                    key=lambda p: (order.index(p.stem) if p.stem in order else len(order), p.stem))
     scenarios = [load(p, _applicable(p, overrides)) for p in paths]
     sun = [load(p, _applicable(p, overrides)) for p in report_sun.scenario_paths()]
+    control = [load(p, _applicable(p, overrides)) for p in report_control.scenario_paths()]
     with claimed(Path(out_dir)) as out:
         summaries = {s.name: log.timed(s.name, _run, s, out) for s in scenarios}
         sun_runs = {s.name: (s, log.timed(s.name, _run, s, out)) for s in sun}
+        control_runs = {s.name: (s, log.timed(s.name, _run, s, out)) for s in control}
         _progress("thermally induced motion (the runs without δT)")
         derived = log.timed("thermally induced motion", _with_induced, scenarios, summaries,
                             out)
@@ -74,12 +77,13 @@ def reproduce(out_dir: str | Path, overrides: list[str] = ()) -> bool:
         convergence = log.timed("mesh convergence", convergence_section)
         path = out / "report.md"
         report = (render(scenarios, derived, out)
-                  + "\n".join(report_sun.section(sun_runs, summaries, out) + convergence + [""]
+                  + "\n".join(report_sun.section(sun_runs, summaries, out)
+                              + report_control.section(control_runs, out) + convergence + [""]
                               + log.section()))
         atomic.write_text(path, report + "\n")
     _progress(f"report in {path}")
     return all("error" not in s for s in summaries.values()) and all(
-        "error" not in s for _, s in sun_runs.values())
+        "error" not in s for _, s in (*sun_runs.values(), *control_runs.values()))
 
 
 def _progress(text: str) -> None:

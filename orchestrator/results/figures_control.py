@@ -23,9 +23,10 @@ MARKERS = {"roll": "o", "pitch": "s", "yaw": "^", "bending": "D"}
 POLE_MAP_LIMIT = 60.0          # [orbital rates]: the pole map's reach
 
 
-def closed_loop_sweep(sweep: dict[str, Any], path: Path, title: str) -> None:
-    """Left: ζ of each tracked mode against the swept key (linear filled, nonlinear open);
-    right: the linear poles s/n of every point, coloured by the key's value."""
+def closed_loop_sweep(sweep: dict[str, Any], path: Path, title: str, label: str) -> None:
+    """Left: ζ of each tracked mode against the swept key (``label`` its axis; linear filled,
+    nonlinear open; symmetric-log, so that an unstable mode's ζ < 0 shows); right: the linear
+    poles s/n of every point, coloured by the key's value."""
     key = sweep["parameters"][0]
     points = [p for p in sweep["points"] if "linear" in p]
     values = np.array([p["value"][key] if isinstance(p["value"], dict) else p["value"]
@@ -42,26 +43,30 @@ def closed_loop_sweep(sweep: dict[str, Any], path: Path, title: str) -> None:
                           markerfacecolor="none", markersize=8)
     if len(values) and log_spaced(values):
         left.set_xscale("log")
-    left.set_yscale("log")
-    left.set_xlabel(key)
+    left.set_yscale("symlog", linthresh=1e-2)
+    left.axhline(0.0, color="black", linewidth=0.8)
+    left.set_xlabel(label)
     left.set_ylabel("closed-loop damping ratio ζ [-]")
     left.plot([], [], "o", color="tab:blue", label="linear model")
     left.plot([], [], "o", color="tab:red", markerfacecolor="none", label="co-simulation")
-    for label, marker in MARKERS.items():
-        left.plot([], [], marker, color="grey", label=label)
+    for mode, marker in MARKERS.items():
+        left.plot([], [], marker, color="grey", label=mode)
     left.legend(fontsize=7, ncol=2)
     left.grid(True, alpha=0.3, which="both")
-    norm = (LogNorm if len(values) and log_spaced(values) else Normalize)(
-        vmin=values.min(initial=1.0), vmax=values.max(initial=1.0))
+    low, high = (values.min(), values.max()) if len(values) else (1.0, 1.0)
+    norm = (LogNorm if len(values) and log_spaced(values) else Normalize)(vmin=low,
+                                                                          vmax=high)
     colours = ScalarMappable(norm=norm, cmap="viridis")
     for x, point in zip(values, points):
         s = np.array([complex(p["real_rad_s"], p["imag_rad_s"]) for p in point["linear"]])
         s = s[np.abs(s) < POLE_MAP_LIMIT * rate] / rate
         right.plot(s.real, s.imag, ".", color=colours.to_rgba(x), markersize=6)
-    fig.colorbar(colours, ax=right, label=key)
+    fig.colorbar(colours, ax=right, label=label)
     right.set_xlabel("Re s / n [-]")
     right.set_ylabel("Im s / n [-]")
     right.set_xscale("symlog", linthresh=0.01)
+    right.set_xticks([-10.0, -1.0, -0.1, 0.0, 0.1, 1.0])
+    right.set_xticklabels(["−10", "−1", "−0.1", "0", "0.1", "1"])
     right.grid(True, alpha=0.3)
     fig.suptitle(f"{title}\nclosed-loop poles against {key}", fontsize=9)
     _save(fig, path)

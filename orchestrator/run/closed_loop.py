@@ -26,6 +26,7 @@ import numpy as np
 VISIBLE = 0.05          # [1]: the attitude share from which a mode is tracked in the angles
 MATCH = 0.2             # [1]: |s_ERA − s_linear| / |s_linear| below which they match
 TRACKED = 8
+MIN_ROWS = 4            # ERA's fewest block rows: a record of 12 samples
 ATTITUDE = ("roll", "pitch", "yaw")
 GROUPS = {"pitch": ("pitch",), "roll-yaw": ("roll", "yaw")}
 
@@ -33,8 +34,12 @@ GROUPS = {"pitch": ("pitch",), "roll-yaw": ("roll", "yaw")}
 def era(samples: np.ndarray, period: float, order: int, rows: int = 20) -> np.ndarray:
     """The poles s [1/s] of the free response ``samples`` (k, p) taken every ``period`` [s]:
     ERA's realisation of ``order`` states from the block Hankel matrix of ``rows`` block rows
-    (each output scaled to its largest |value|), s = ln z / period."""
+    (each output scaled to its largest |value|; fewer block rows when the record is shorter
+    than three times them, none below ``MIN_ROWS``), s = ln z / period."""
     y = samples / np.maximum(np.max(np.abs(samples), axis=0), 1e-300)
+    rows = min(rows, len(y) // 3)
+    if rows < MIN_ROWS:
+        return np.zeros(0, complex)
     cols = len(y) - rows
     hankel = np.vstack([y[i:i + cols].T for i in range(rows)])
     shifted = np.vstack([y[i + 1:i + 1 + cols].T for i in range(rows)])
@@ -181,7 +186,11 @@ def write_sweep(sweep: dict[str, Any], out_dir: Path, title: str) -> None:
                     cells += [repr(found[k]) if found else "" for k in ("frequency_Hz",
                                                                         "damping_ratio")]
                 writer.writerow(cells)
-    closed_loop_sweep(sweep, out_dir / "closed_loop.png", title)
+    from orchestrator.scenario.schema import schema
+
+    unit = schema()[key].unit
+    closed_loop_sweep(sweep, out_dir / "closed_loop.png", title,
+                      f"{key} [{unit}]" if unit else key)
 
 
 def _value(value: Any, key: str) -> Any:

@@ -4,7 +4,7 @@ A component that can be linearised offers ``linear_model()``: after ``initialize
 the ``LinearModel`` of its equations about its current state and inputs, in deviations from
 them, named by its own ports — the inputs it takes as small signals and the outputs that are
 linear in them (the others are held at the operating point). The orchestrator joins the
-models of a system by its connections (``orchestrator.linearize``); no component knows
+models of a system by its connections (``orchestrator.run.linearize``); no component knows
 another's.
 
     continuous (dt = 0):  ẋ = A x + B u,          y = C x + D u

@@ -2,7 +2,7 @@
 of each mode from the linear model and from the nonlinear co-simulation side by side
 (docs/linearization.md §5).
 
-Per point: the linear model of the point's system (``orchestrator.linearize``) gives every
+Per point: the linear model of the point's system (``orchestrator.run.linearize``) gives every
 closed-loop pole; the modes the angles see — the attitude modes, and any other whose
 attitude share is at least ``VISIBLE`` (an attitude–bending hybrid) — are tracked. The
 point's simulation, released from rest at its equilibrium with Table 2's initial rates, is
@@ -18,10 +18,17 @@ their damping from the linear model only.
 """
 from __future__ import annotations
 
+import csv
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from orchestrator.results.records import simulation_summary
+from orchestrator.run.linearize import linearize, poles
+from orchestrator.run.plan import from_scenario
+from orchestrator.safety import atomic
+from orchestrator.scenario.schema import schema
 
 VISIBLE = 0.05          # [1]: the attitude share from which a mode is tracked in the angles
 MATCH = 0.2             # [1]: |s_ERA − s_linear| / |s_linear| below which they match
@@ -125,10 +132,6 @@ def sweep_point(point) -> dict[str, Any]:
     tracked modes with ERA's poles in the co-simulation (``nonlinear``) and in the linear
     model's own response (``era_linear``), the simulation's summary and the largest control
     torque [N m]."""
-    from orchestrator.results.records import simulation_summary
-    from orchestrator.run.linearize import linearize, poles
-    from orchestrator.run.plan import from_scenario
-
     controller, period = sampled(point)
     lin = linearize(point)
     all_poles = poles(lin)
@@ -167,10 +170,7 @@ def write_sweep(sweep: dict[str, Any], out_dir: Path, title: str) -> None:
     """closed_loop.csv (a row per point and tracked mode: the linear model's frequency and
     damping, ERA's in the co-simulation and in the linear response) and closed_loop.png (the
     damping against the swept key, and the pole map)."""
-    import csv
-
-    from orchestrator.results.figures_control import closed_loop_sweep
-    from orchestrator.safety import atomic
+    from orchestrator.results.figures_control import closed_loop_sweep   # matplotlib
 
     key = sweep["parameters"][0]
     with atomic.replacing(out_dir / "closed_loop.csv") as f:
@@ -186,8 +186,6 @@ def write_sweep(sweep: dict[str, Any], out_dir: Path, title: str) -> None:
                     cells += [repr(found[k]) if found else "" for k in ("frequency_Hz",
                                                                         "damping_ratio")]
                 writer.writerow(cells)
-    from orchestrator.scenario.schema import schema
-
     unit = schema()[key].unit
     closed_loop_sweep(sweep, out_dir / "closed_loop.png", title,
                       f"{key} [{unit}]" if unit else key)

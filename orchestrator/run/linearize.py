@@ -14,14 +14,22 @@ attitude's external torque); the other inputs are held (the orbit rate).
 """
 from __future__ import annotations
 
+import csv
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
+import scipy.io
 import scipy.linalg
 
 from components.coupled.monolithic import MonolithicSolver
 from components.linear import LinearModel
+from components.structure.linear import dof_names
+from components.structure.modes import energy_shares
+from orchestrator.safety import atomic
 from orchestrator.safety.errors import BadInput
+from orchestrator.safety.folders import check_writable, claimed
+from orchestrator.scenario.file import load
 
 _RATES = ("roll_rate0", "pitch_rate0", "yaw_rate0")
 
@@ -258,9 +266,6 @@ def poles(lin: Linearization, outputs: list[str] | None = None) -> list[dict]:
 
 def _sharer(lin: Linearization):
     """vector ↦ (shares, label) of a state vector's positions in Eq. (2)'s order, or None."""
-    from components.structure.linear import dof_names
-    from components.structure.modes import energy_shares
-
     body, panel = _role(lin.components, "rigid_body"), _role(lin.components, "panel")
     if body is None or panel is None:
         return None
@@ -284,13 +289,6 @@ def write(lin: Linearization, out_dir, summary: dict) -> None:
     """linear_model.npz (``arrays``; np.load(..., allow_pickle=False)), linear_model.mat (the
     same, names as cell arrays of strings: scipy.io.savemat), poles.csv and
     linearization.json (``summary``), each file whole."""
-    import csv
-    from pathlib import Path
-
-    import scipy.io
-
-    from orchestrator.safety import atomic
-
     out_dir = Path(out_dir)
     data = arrays(lin.model)
     atomic.write_with(out_dir / "linear_model.npz", lambda f: np.savez_compressed(f, **data))
@@ -313,7 +311,7 @@ def load_state_space(path):
     """The model of a linear_model.npz as a ``control.StateSpace`` (python-control, if
     installed: ImportError otherwise), its states, inputs and outputs named — "A.b" as
     "A_b", since python-control keeps the dot for its own subsystems."""
-    import control
+    import control                # optional: python-control where it is installed
 
     def names(key):
         return [str(n).replace(".", "_") for n in f[key]]
@@ -327,11 +325,6 @@ def load_state_space(path):
 def command(scenario_path, out, overrides, nodes, outputs) -> int:
     """``ssps linearize``: the model of the scenario into ``out`` (default
     results/<name>_linear); exit status 0."""
-    from pathlib import Path
-
-    from orchestrator.safety.folders import check_writable, claimed
-    from orchestrator.scenario.file import load
-
     scenario = load(scenario_path, overrides)
     if scenario.kind != "simulate":
         raise BadInput(f"{scenario.path}: scenario.kind = {scenario.kind!r}: linearize "

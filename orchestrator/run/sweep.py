@@ -14,6 +14,7 @@ from components.structure.equilibrium import NoStableEquilibrium
 from orchestrator.engine import cluster
 from orchestrator.results import histories, tables
 from orchestrator.results.records import simulation_summary
+from orchestrator.run import closed_loop
 from orchestrator.run.plan import RunPlan, from_scenario
 from orchestrator.run.statics import equilibrium_summary, modes_summary, no_equilibrium, solve
 from orchestrator.safety import interrupts
@@ -29,8 +30,6 @@ def sweep_point(path: str, values: dict[str, Any], analysis: str) -> dict[str, A
     fails, is the entry's ``error``; any other exception is the engine's to report."""
     point = Scenario(Path(path), values)
     if analysis == "closed_loop":
-        from orchestrator.run import closed_loop
-
         return closed_loop.sweep_point(point)
     if analysis == "simulate":
         with from_scenario(point, "simulate") as plan:
@@ -104,8 +103,6 @@ def run_sweep(plan: RunPlan, out_dir: Path, out: dict[str, Any]) -> None:
         _run_simulation_sweep(scenario, out_dir, out)
         return
     if scenario.values["sweep.analysis"] == "closed_loop":
-        from orchestrator.run import closed_loop
-
         out["sweep"] = sweep_summary(scenario, entries(scenario))
         with interrupts.shielded():
             closed_loop.write_sweep(out["sweep"], out_dir, scenario.description)

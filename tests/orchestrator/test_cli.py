@@ -128,6 +128,6 @@ def test_console_entry_exits_with_status(small):
 def test_fmus_build_writes_the_fmus(tmp_path, capsys):
     assert main(["fmus", "build", "--out", str(tmp_path)]) == 0
     built = sorted(p.name for p in tmp_path.glob("*.fmu"))
-    assert built == ["Attitude.fmu", "AttitudeQuaternion.fmu", "Environment.fmu",
-                     "Structure.fmu", "Thermal.fmu"], built
+    assert built == ["Attitude.fmu", "AttitudeController.fmu", "AttitudeQuaternion.fmu",
+                     "Environment.fmu", "Structure.fmu", "Thermal.fmu"], built
     assert "Structure:" in capsys.readouterr().out

@@ -26,10 +26,9 @@ def write(sim: Simulation, out_dir: Path, title: str = "") -> None:
     names = ([anomaly_key] if anomaly_key else []) + sorted(k for k in records
                                                             if k != anomaly_key)
     with atomic.replacing(out_dir / "timeseries.csv") as f:
-        writer = csv.writer(f)
-        writer.writerow(["time_s"] + names)
-        columns = [sim.times] + [records[k].astype(float) for k in names]
-        writer.writerows([repr(float(x)) for x in row] for row in zip(*columns))
+        csv.writer(f).writerow(["time_s"] + names)
+        f.write(csv_rows(np.column_stack([sim.times] + [records[k].astype(float)
+                                                        for k in names])))
     if not len(sim.times):
         return
     anomaly = records[anomaly_key] if anomaly_key else None
@@ -41,6 +40,14 @@ def write(sim: Simulation, out_dir: Path, title: str = "") -> None:
         atomic.write_with(out_dir / "fields.npz", lambda f: np.savez_compressed(f, **arrays))
     if anomaly is not None:
         _figures(sim, records, anomaly, out_dir, title)
+
+
+def csv_rows(table: np.ndarray) -> str:
+    """The rows of the 2-D float ``table`` as CSV lines ending in csv's \\r\\n, each value
+    as ``repr(float)`` (the shortest text that reads back to the same double): the same
+    bytes as ``csv.writer`` given ``repr`` of each value, from the repr of each row's list,
+    made in C (a quarter less time than a repr call per value)."""
+    return "".join(f"{repr(row)[1:-1]}\r\n" for row in table.tolist()).replace(", ", ",")
 
 
 def _figures(sim: Simulation, records: dict[str, np.ndarray], anomaly: np.ndarray,

@@ -169,7 +169,8 @@ def _axes_labels(ax, vertical: str) -> None:
     ax.set_zlabel(vertical, labelpad=8)
 
 
-def _save(fig: Figure, path: Path) -> None:
-    """``fig`` as the PNG ``path``, written whole (``orchestrator.safety.atomic``)."""
-    atomic.write_with(path, lambda f: fig.savefig(f, format="png", dpi=DPI,
-                                                   bbox_inches="tight"))
+def _save(fig: Figure, path: Path, tight: bool = True) -> None:
+    """``fig`` as the PNG ``path``, written whole (``orchestrator.safety.atomic``); ``tight``:
+    cropped to what is drawn, which draws the figure twice (once to measure it)."""
+    bbox = {"bbox_inches": "tight"} if tight else {}
+    atomic.write_with(path, lambda f: fig.savefig(f, format="png", dpi=DPI, **bbox))

@@ -88,7 +88,9 @@ def panel_snapshots(anomaly: np.ndarray, x_nodes: np.ndarray, y_nodes: np.ndarra
                     at=(0.0, 1.1, 2.2, 3.3, 4.4, 5.5, 6.7, 7.8, 8.9, 10.0)) -> None:
     """Panel deformation w [m] (toward the bus; shape (n_times, nx+1, ny+1), [k, i, j] with
     i along x = roll, j along y = pitch) at the records nearest the true anomalies ``at`` [rad],
-    one surface per record on one common w scale and colour map (Fig. 18)."""
+    one surface per record on one common w scale and colour map (Fig. 18). The scales are
+    drawn once, on the first panel of the last row: ticks are most of the drawing's time (the
+    ten 3-D axes with theirs took 3× as long), and every panel shares them."""
     w = np.asarray(w, dtype=float)
     if w.shape != (len(anomaly), len(x_nodes), len(y_nodes)):
         raise ValueError(f"w has shape {w.shape}, expected "
@@ -101,24 +103,34 @@ def panel_snapshots(anomaly: np.ndarray, x_nodes: np.ndarray, y_nodes: np.ndarra
     columns = min(SNAPSHOT_COLUMNS, len(shown))
     rows = -(-len(shown) // columns)
     fig = Figure(figsize=(3.4 * columns, 3.2 * rows))
+    fig.subplots_adjust(left=0.01, right=0.97, bottom=0.05, top=0.9, wspace=0.05, hspace=0.1)
     x, y = np.meshgrid(x_nodes, y_nodes, indexing="ij")
     span = max(np.ptp(x_nodes), np.ptp(y_nodes))
     axes = []
     for n, k in enumerate(shown):
-        ax = fig.add_subplot(rows, columns, n + 1, projection="3d")
+        ax = fig.add_subplot(rows, columns, n + 1, projection="3d", facecolor="none")
         ax.plot_surface(x, y, w[k], cmap="viridis", norm=norm, edgecolor="k", linewidth=0.15)
         ax.set_zlim(low, high)
         ax.set_box_aspect((np.ptp(x_nodes), np.ptp(y_nodes), 0.4 * span), zoom=0.85)
-        ax.set_xlabel("roll: x [m]", fontsize=7, labelpad=2)
-        ax.set_ylabel("pitch: y [m]", fontsize=7, labelpad=2)
-        ax.set_zlabel("w [m]", fontsize=7, labelpad=2)
-        ax.tick_params(labelsize=5, pad=0)
+        if n == (rows - 1) * columns:
+            _panel_scales(ax)
+        else:
+            ax.set(xticks=[], yticks=[], zticks=[])
         ax.set_title(f"true anomaly θ = {anomaly[k]:.1f} rad", fontsize=8)
         axes.append(ax)
     fig.colorbar(ScalarMappable(norm=norm, cmap="viridis"), ax=axes, shrink=0.6, pad=0.04,
                  label="w [m] (toward the bus)")
     fig.suptitle(title, fontsize=10)
-    _save(fig, path)
+    _save(fig, path, tight=False)
+
+
+def _panel_scales(ax) -> None:
+    """The axis labels and ticks of one panel of Fig. 18."""
+    ax.set_xlabel("roll: x [m]", fontsize=7, labelpad=2)
+    ax.set_ylabel("pitch: y [m]", fontsize=7, labelpad=2)
+    ax.set_zlabel("w [m]", fontsize=7, labelpad=-3)
+    ax.tick_params(labelsize=5, pad=0)
+    ax.zaxis.set_major_locator(MaxNLocator(4))
 
 
 def angle_sweep(series, xlabel: str, path: Path, title: str,

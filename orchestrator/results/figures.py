@@ -16,27 +16,13 @@ from matplotlib.figure import Figure
 from mpl_toolkits.mplot3d.art3d import Line3DCollection
 
 from components.frames import dcm_BO
-from orchestrator.safety import atomic
+from orchestrator.results.drawing import log_spaced, save
 from orchestrator.results.labels import NAMED, labelled_frequencies
 from orchestrator.scenario.schema import schema
 from orchestrator.results.tables import point_cells, sweep_series
 
 MODE_PANELS = 6              # mode shapes drawn per figure (the paper shows five)
 MODE_AMPLITUDE = 0.2         # largest mode displacement drawn, as a fraction of the half-diagonal
-DPI = 120
-
-
-def log_spaced(values) -> bool:
-    """Whether a swept key's values are drawn on a logarithmic axis: all positive, spanning at
-    least a decade, and spaced more evenly in log than in value (diameters 1e-4…1e-2 m,
-    conductances 2…200 W/(m² K); not Fig. 17's even amplitudes 0.1…1)."""
-    x = np.unique(np.asarray(values, dtype=float))
-    if x.size == 0 or x[0] <= 0 or x[-1] < 10 * x[0]:
-        return False
-
-    def spread(steps):                          # coefficient of variation of the steps
-        return np.std(steps) / np.mean(steps)
-    return x.size < 3 or bool(spread(np.diff(np.log(x))) < spread(np.diff(x)))
 
 
 def deformation(eq, path: Path, title: str) -> None:
@@ -48,7 +34,7 @@ def deformation(eq, path: Path, title: str) -> None:
     fig.colorbar(surface, ax=ax, shrink=0.6, pad=0.12, label="w [m] (toward the bus)")
     _axes_labels(ax, "w [m]")
     ax.set_title(f"{title}\nw from {eq.w_grid.min():.3g} to {eq.w_grid.max():.3g} m", fontsize=9)
-    _save(fig, path)
+    save(fig, path)
 
 
 def tension_map(eq, path: Path, title: str) -> None:
@@ -74,7 +60,7 @@ def tension_map(eq, path: Path, title: str) -> None:
     if not taut.all():
         ax.legend(loc="upper left", fontsize=8)
     ax.set_title(f"{title}\nmax tension {t_max:.3g} N", fontsize=9)
-    _save(fig, path)
+    save(fig, path)
 
 
 def mode_shapes(modes: list, eq, path: Path, title: str) -> None:
@@ -100,7 +86,7 @@ def mode_shapes(modes: list, eq, path: Path, title: str) -> None:
         ax.set_yticklabels([])
         ax.set_zticklabels([])
     fig.suptitle(title, fontsize=10)
-    _save(fig, path)
+    save(fig, path)
 
 
 def _mode_surface(mode, x: np.ndarray, y: np.ndarray, half_diagonal: float):
@@ -155,7 +141,7 @@ def sweep(summary: dict[str, Any], path: Path, title: str) -> None:
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=8)
     ax.set_title(title, fontsize=9)
-    _save(fig, path)
+    save(fig, path)
 
 
 def _colours():
@@ -167,10 +153,3 @@ def _axes_labels(ax, vertical: str) -> None:
     ax.set_xlabel("roll: x [m]")
     ax.set_ylabel("pitch: y [m]")
     ax.set_zlabel(vertical, labelpad=8)
-
-
-def _save(fig: Figure, path: Path, tight: bool = True) -> None:
-    """``fig`` as the PNG ``path``, written whole (``orchestrator.safety.atomic``); ``tight``:
-    cropped to what is drawn, which draws the figure twice (once to measure it)."""
-    bbox = {"bbox_inches": "tight"} if tight else {}
-    atomic.write_with(path, lambda f: fig.savefig(f, format="png", dpi=DPI, **bbox))

@@ -16,7 +16,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import LogNorm, Normalize
 from matplotlib.figure import Figure
 
-from orchestrator.results.figures import _save, log_spaced
+from orchestrator.results.drawing import log_spaced, save
 from orchestrator.results.figures_dynamics import ANGLES, _anomaly_axis
 
 MARKERS = {"roll": "o", "pitch": "s", "yaw": "^", "bending": "D"}
@@ -69,7 +69,7 @@ def closed_loop_sweep(sweep: dict[str, Any], path: Path, title: str, label: str)
     right.set_xticklabels(["−10", "−1", "−0.1", "0", "0.1", "1"])
     right.grid(True, alpha=0.3)
     fig.suptitle(f"{title}\nclosed-loop poles against {key}", fontsize=9)
-    _save(fig, path)
+    save(fig, path)
 
 
 def _orbit_rate(points: list[dict]) -> float:
@@ -103,4 +103,4 @@ def controlled_angles(anomaly: np.ndarray, free: np.ndarray, controlled: np.ndar
     bottom.grid(True, alpha=0.3)
     _anomaly_axis(bottom, anomaly)
     top.set_title(title, fontsize=9)
-    _save(fig, path)
+    save(fig, path)

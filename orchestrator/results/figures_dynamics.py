@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from components.environment.delta_T_profile import PaperProfile
-from orchestrator.results.figures import _save, log_spaced
+from orchestrator.results.drawing import log_spaced, save
 
 SNAPSHOT_COLUMNS = 5         # Fig. 18 panels per row
 LIMIT_MARGIN = 1.05          # headroom over the largest |angle| when the data exceed the limit
@@ -60,7 +60,7 @@ def euler_angles(anomaly: np.ndarray, roll: np.ndarray, pitch: np.ndarray, yaw: 
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="upper center", ncol=3)
     ax.set_title(title, fontsize=9)
-    _save(fig, path)
+    save(fig, path)
 
 
 def thermal_input(anomaly: np.ndarray, delta_T: np.ndarray, path: Path, title: str) -> None:
@@ -73,7 +73,7 @@ def thermal_input(anomaly: np.ndarray, delta_T: np.ndarray, path: Path, title: s
     ax.set_ylabel("δT = T_top − T_bottom [K] (top faces the bus)")
     ax.grid(True, alpha=0.3)
     ax.set_title(title, fontsize=9)
-    _save(fig, path)
+    save(fig, path)
 
 
 def nearest_indices(anomaly: np.ndarray, at) -> np.ndarray:
@@ -121,7 +121,7 @@ def panel_snapshots(anomaly: np.ndarray, x_nodes: np.ndarray, y_nodes: np.ndarra
     fig.colorbar(ScalarMappable(norm=norm, cmap="viridis"), ax=axes, shrink=0.6, pad=0.04,
                  label="w [m] (toward the bus)")
     fig.suptitle(title, fontsize=10)
-    _save(fig, path, tight=False)
+    save(fig, path, tight=False)
 
 
 def _panel_scales(ax) -> None:
@@ -161,7 +161,7 @@ def angle_sweep(series, xlabel: str, path: Path, title: str,
     if any(label for label, *_ in series):
         slack_ax.legend(fontsize=8)
     ax.set_title(title, fontsize=9)
-    _save(fig, path)
+    save(fig, path)
 
 
 def slack_history(anomaly: np.ndarray, slack_count: np.ndarray, max_tension: np.ndarray,
@@ -180,7 +180,7 @@ def slack_history(anomaly: np.ndarray, slack_count: np.ndarray, max_tension: np.
     for ax in (top, bottom):
         ax.grid(True, alpha=0.3)
     top.set_title(title, fontsize=9)
-    _save(fig, path)
+    save(fig, path)
 
 
 def sun_history(anomaly: np.ndarray, shadow: np.ndarray | None,
@@ -217,4 +217,4 @@ def sun_history(anomaly: np.ndarray, shadow: np.ndarray | None,
         ax.legend(fontsize=7, loc="best")
     _anomaly_axis(axes[-1], anomaly)
     axes[0].set_title(title, fontsize=9)
-    _save(fig, path)
+    save(fig, path)

@@ -11,11 +11,13 @@ SIGTERM) is recorded too and raised again.
 """
 from __future__ import annotations
 
+import contextlib
 from pathlib import Path
 from typing import Any
 
 from components.structure.equilibrium import NoStableEquilibrium
 from orchestrator.results import histories, simulation_files, tables
+from orchestrator.results.figure_worker import FigureWorker
 from orchestrator.results.records import simulation_summary, slave_failure
 from orchestrator.run.plan import RunPlan
 from orchestrator.run.statics import (DEFINITIONS, equilibrium_summary, modes_summary,
@@ -33,14 +35,20 @@ OUTPUTS = ("summary.json", "equilibrium_nodes.csv", "modes.csv", "sweep.csv",
            "closed_loop.csv", "closed_loop.png")
 
 
-def run_into(plan: RunPlan, out: str | Path) -> dict[str, Any]:
-    """Run ``plan`` into the folder ``out`` (created and claimed); return its summary."""
+def run_into(plan: RunPlan, out: str | Path, figure_worker: bool = False) -> dict[str, Any]:
+    """Run ``plan`` into the folder ``out`` (created and claimed); return its summary.
+    ``figure_worker``: a simulation's figures are drawn by a worker process started before
+    it steps (``results.figure_worker``: what a one-run process such as ``ssps run`` gains
+    by; a process that has drawn once already has matplotlib imported)."""
     with claimed(Path(out)) as folder:
         for name in OUTPUTS:
             (folder / name).unlink(missing_ok=True)
         summary = dict(plan.head)
         try:
-            _RUNNERS[plan.kind](plan, folder, summary)
+            if plan.kind == "simulate":
+                _run_simulation(plan, folder, summary, figure_worker)
+            else:
+                _RUNNERS[plan.kind](plan, folder, summary)
         except NoStableEquilibrium as exc:
             summary["error"] = no_equilibrium(exc)
         except BaseException as exc:             # a failure, a full disk, Ctrl-C, SIGTERM
@@ -76,15 +84,17 @@ def _run_statics(plan: RunPlan, out_dir: Path, out: dict[str, Any]) -> None:
                                     f"{plan.title} — {definition}")
 
 
-def _run_simulation(plan: RunPlan, out_dir: Path, out: dict[str, Any]) -> None:
-    sim = plan.simulate()
-    out["simulate"] = simulation_summary(sim)
-    if sim.result.error:
-        out["error"] = slave_failure(sim.result.error)
-    with interrupts.shielded():
-        simulation_files.write(sim, out_dir, plan.title)
+def _run_simulation(plan: RunPlan, out_dir: Path, out: dict[str, Any],
+                    figure_worker: bool) -> None:
+    worker = FigureWorker.start() if figure_worker else None
+    with worker or contextlib.nullcontext():
+        sim = plan.simulate()
+        out["simulate"] = simulation_summary(sim)
+        if sim.result.error:
+            out["error"] = slave_failure(sim.result.error)
+        with interrupts.shielded():
+            simulation_files.write(sim, out_dir, plan.title, worker)
 
 
 # each runner records its results in the summary (its third argument), then writes its files
-_RUNNERS = {"equilibrium": _run_statics, "modes": _run_statics, "sweep": run_sweep,
-            "simulate": _run_simulation}
+_RUNNERS = {"equilibrium": _run_statics, "modes": _run_statics, "sweep": run_sweep}

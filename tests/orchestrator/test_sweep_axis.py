@@ -1,4 +1,4 @@
-"""The sweep figures' axis rule (``figures.log_spaced``), on the values of the project's own sweep
+"""The sweep figures' axis rule (``drawing.log_spaced``), on the values of the project's own sweep
 scenarios: the paper draws Fig. 7's diameters on a log axis and Fig. 17's amplitudes on a
 linear one; a conductance sweep 2…200 W/(m² K) reads only on a log axis."""
 import tomllib
@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.results.figures import log_spaced
+from orchestrator.results.drawing import log_spaced
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 

@@ -51,7 +51,7 @@ def _run(args: argparse.Namespace) -> int:
         engine = engine_for(plan.kind == "sweep", args.scheduler)  # unreachable: exit 2
         try:
             with engine:
-                summary = run_into(plan, out, figure_worker=True)   # busy folder: exit 2
+                summary = run_into(plan, out, draw_apart=True)     # busy folder: exit 2
         except BadInput:
             raise
         except Exception:

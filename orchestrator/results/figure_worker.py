@@ -1,10 +1,11 @@
-"""A simulation's figures drawn in a worker process, started before the run steps: it imports
-matplotlib while the run steps and draws while the run writes its tables, so that a one-run
-process (``ssps run``) waits only for what is left of the drawing.
+"""A simulation's figures drawn in worker processes, started before the run steps: they import
+matplotlib while the run steps and draw while the run writes its tables, each its share
+(``simulation_figures.SHARES``), so that a one-run process (``ssps run``) waits only for what
+is left of the drawing.
 
-The worker (``python -m orchestrator.results.figure_worker``) reads one request from its
+A worker (``python -m orchestrator.results.figure_worker``) reads one request from its
 standard input — the arrays as an .npz stream, read with ``allow_pickle=False``, so nothing it
-reads runs code — and writes the figures whole into the results folder (``safety.atomic``).
+reads runs code — and writes its figures whole into the results folder (``safety.atomic``).
 It runs in its own session: Ctrl-C at the terminal stops the run, which still draws what it
 computed; the run stops the worker, SIGTERM after ``WAIT_S``, which removes a half-written
 file on its way out. When the worker cannot draw — it failed to start, died, or a figure
@@ -13,6 +14,7 @@ as it would be without a worker.
 """
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import os
@@ -20,6 +22,7 @@ import signal
 import subprocess
 import sys
 from pathlib import Path
+from typing import Iterator
 
 import numpy as np
 
@@ -51,10 +54,11 @@ class FigureWorker:
         return cls(process)
 
     def send(self, times: np.ndarray, records: dict[str, np.ndarray],
-             fields: dict[str, np.ndarray] | None, out_dir: Path, title: str) -> None:
-        """The worker draws the figures of these arrays (``simulation_figures.draw``) into
-        ``out_dir`` while the caller goes on."""
-        meta = {"out_dir": str(Path(out_dir).resolve()), "title": title,
+             fields: dict[str, np.ndarray] | None, out_dir: Path, title: str,
+             names: tuple[str, ...]) -> None:
+        """The worker draws the figures ``names`` of these arrays (``simulation_figures.draw``)
+        into ``out_dir`` while the caller goes on."""
+        meta = {"out_dir": str(Path(out_dir).resolve()), "title": title, "names": list(names),
                 "records": list(records), "fields": None if fields is None else list(fields)}
         arrays = {"times": times, **{f"record{i}": v for i, v in enumerate(records.values())},
                   **{f"field_{k}": v for k, v in (fields or {}).items()}}
@@ -96,6 +100,17 @@ class FigureWorker:
         self.close()
 
 
+@contextlib.contextmanager
+def started(count: int) -> Iterator[list[FigureWorker]]:
+    """``count`` workers (fewer when some cannot start), let go when the block ends."""
+    workers = [w for w in (FigureWorker.start() for _ in range(count)) if w is not None]
+    try:
+        yield workers
+    finally:
+        for worker in workers:
+            worker.close()
+
+
 def _serve() -> int:
     """The worker: import matplotlib now, while the run steps, then draw the one request
     read from standard input; exit status 0 when it drew (or was sent nothing), 1 otherwise."""
@@ -112,10 +127,17 @@ def _serve() -> int:
             fields = (None if meta["fields"] is None
                       else {k: npz[f"field_{k}"] for k in meta["fields"]})
             simulation_figures.draw(npz["times"], records, fields, Path(meta["out_dir"]),
-                                    meta["title"])
+                                    meta["title"], [_figure(n) for n in meta["names"]])
     except Exception:                 # the caller draws in its process and sees the error
         return 1
     return 0
+
+
+def _figure(name: str) -> str:
+    """A figure's name as the request gives it, one of ``simulation_figures.FIGURES``."""
+    if name not in simulation_figures.FIGURES:
+        raise ValueError(f"no figure {name!r}")
+    return name
 
 
 if __name__ == "__main__":

@@ -1,8 +1,8 @@
 """The figures of a simulation on an orbit, against the true anomaly [rad]: the Euler angles
 (Figs. 19, 22), the slack count and the largest tension, the Sun (skin temperatures, δT, the
 radiation torque) and the panel's deformation (Fig. 18) — the ones the records allow. Drawn
-from plain arrays (the records by name, the fields), so that this process or the figure worker
-(``figure_worker``) can draw them."""
+from plain arrays (the records by name, the fields), so that this process or the figure
+workers (``figure_worker``) can draw them, each its share (``SHARES``)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -20,28 +20,48 @@ def anomaly_key(records: dict[str, np.ndarray]) -> str | None:
     return next((k for k in records if k.partition(".")[2] == ANOMALY), None)
 
 
-def draw(times: np.ndarray, records: dict[str, np.ndarray],
-         fields: dict[str, np.ndarray] | None, out_dir: Path, title: str) -> None:
-    """The figures of a run recorded at ``times`` [s] into ``out_dir``; ``records`` must hold
-    the true anomaly."""
-    from orchestrator.results import figures_dynamics as fig   # matplotlib: only to draw
-
-    anomaly = series(records, ANOMALY)
+def _angles(fig, anomaly, times, records, fields, path, title) -> None:
     angles = euler_angles(records)
     if angles is not None:
-        fig.euler_angles(anomaly, *angles.T, out_dir / "euler_angles.png", title)
+        fig.euler_angles(anomaly, *angles.T, path, title)
+
+
+def _slack(fig, anomaly, times, records, fields, path, title) -> None:
     slack, tension = series(records, "slack_count"), series(records, "max_tension")
     if slack is not None and tension is not None:
-        fig.slack_history(anomaly, slack, tension, out_dir / "slack.png", title)
+        fig.slack_history(anomaly, slack, tension, path, title)
+
+
+def _sun(fig, anomaly, times, records, fields, path, title) -> None:
     temperatures = [series(records, f"temperature_{face}") for face in ("top", "bottom")]
     torque = [series(records, f"radiation_torque_{ax}") for ax in "xyz"]
     heat = tuple(temperatures) if all(t is not None for t in temperatures) else None
     on = all(t is not None for t in torque) and any(np.any(t) for t in torque)
     pressure = np.array(torque) if on else None
     if heat is not None or pressure is not None:
-        fig.sun_history(anomaly, series(records, "shadow_factor"), heat, pressure,
-                        out_dir / "sun.png", title)
+        fig.sun_history(anomaly, series(records, "shadow_factor"), heat, pressure, path, title)
+
+
+def _deformation(fig, anomaly, times, records, fields, path, title) -> None:
     if fields is not None and "x_nodes" in fields and len(fields["times"]):
-        fig.panel_snapshots(np.interp(fields["times"], times, anomaly),
-                            fields["x_nodes"], fields["y_nodes"], fields["w"],
-                            out_dir / "deformation_history.png", title)
+        fig.panel_snapshots(np.interp(fields["times"], times, anomaly), fields["x_nodes"],
+                            fields["y_nodes"], fields["w"], path, title)
+
+
+# each figure's file and how it is drawn (when the records allow it)
+FIGURES = {"euler_angles.png": _angles, "slack.png": _slack, "sun.png": _sun,
+           "deformation_history.png": _deformation}
+# the figures in shares of about equal drawing time, one per worker (main job: 0.5 s, 0.4 s)
+SHARES = (("deformation_history.png",), ("euler_angles.png", "slack.png", "sun.png"))
+
+
+def draw(times: np.ndarray, records: dict[str, np.ndarray],
+         fields: dict[str, np.ndarray] | None, out_dir: Path, title: str,
+         names=tuple(FIGURES)) -> None:
+    """The figures ``names`` of a run recorded at ``times`` [s] into ``out_dir``; ``records``
+    must hold the true anomaly."""
+    from orchestrator.results import figures_dynamics as fig   # matplotlib: only to draw
+
+    anomaly = series(records, ANOMALY)
+    for name in names:
+        FIGURES[name](fig, anomaly, times, records, fields, out_dir / name, title)

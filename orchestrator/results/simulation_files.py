@@ -20,19 +20,20 @@ FILES = ("timeseries.csv", "fields.npz", "euler_angles.png", "slack.png", "sun.p
 
 
 def write(sim: Simulation, out_dir: Path, title: str = "",
-          worker: FigureWorker | None = None) -> None:
+          workers: list[FigureWorker] = ()) -> None:
     """timeseries.csv (time, then the true anomaly when there is one, then every record by
-    name), fields.npz and the figures the records allow — drawn by ``worker`` while the
-    tables are written, when one is given, or here when it cannot. A run that stopped before
-    its first point (a slave that failed to initialise) has only the header of
+    name), fields.npz and the figures the records allow — drawn by ``workers``, each its
+    share, while the tables are written, and here those no worker drew. A run that stopped
+    before its first point (a slave that failed to initialise) has only the header of
     timeseries.csv."""
     records = {k: v for k, v in sim.records.items() if v.dtype.kind in "fiub"}
     anomaly_key = simulation_figures.anomaly_key(records)
     names = ([anomaly_key] if anomaly_key else []) + sorted(k for k in records
                                                             if k != anomaly_key)
     figures = anomaly_key is not None and len(sim.times) > 0
-    if figures and worker is not None:
-        worker.send(sim.times, records, sim.fields, out_dir, title)
+    shares = list(zip(workers, simulation_figures.SHARES)) if figures else []
+    for worker, share in shares:
+        worker.send(sim.times, records, sim.fields, out_dir, title, share)
     try:
         with atomic.replacing(out_dir / "timeseries.csv") as f:
             csv.writer(f).writerow(["time_s"] + names)
@@ -41,9 +42,10 @@ def write(sim: Simulation, out_dir: Path, title: str = "",
         if len(sim.times) and sim.fields is not None:
             _write_fields(sim, records.get(anomaly_key), out_dir)
     finally:
-        drawn = worker is not None and worker.drawn()
-    if figures and not drawn:
-        simulation_figures.draw(sim.times, records, sim.fields, out_dir, title)
+        drawn = {name for worker, share in shares if worker.drawn() for name in share}
+    left = [name for name in simulation_figures.FIGURES if name not in drawn]
+    if figures and left:
+        simulation_figures.draw(sim.times, records, sim.fields, out_dir, title, left)
 
 
 def _write_fields(sim: Simulation, anomaly: np.ndarray | None, out_dir: Path) -> None:

@@ -11,13 +11,12 @@ SIGTERM) is recorded too and raised again.
 """
 from __future__ import annotations
 
-import contextlib
 from pathlib import Path
 from typing import Any
 
 from components.structure.equilibrium import NoStableEquilibrium
-from orchestrator.results import histories, simulation_files, tables
-from orchestrator.results.figure_worker import FigureWorker
+from orchestrator.results import figure_worker
+from orchestrator.results import histories, simulation_figures, simulation_files, tables
 from orchestrator.results.records import simulation_summary, slave_failure
 from orchestrator.run.plan import RunPlan
 from orchestrator.run.statics import (DEFINITIONS, equilibrium_summary, modes_summary,
@@ -35,9 +34,9 @@ OUTPUTS = ("summary.json", "equilibrium_nodes.csv", "modes.csv", "sweep.csv",
            "closed_loop.csv", "closed_loop.png")
 
 
-def run_into(plan: RunPlan, out: str | Path, figure_worker: bool = False) -> dict[str, Any]:
+def run_into(plan: RunPlan, out: str | Path, draw_apart: bool = False) -> dict[str, Any]:
     """Run ``plan`` into the folder ``out`` (created and claimed); return its summary.
-    ``figure_worker``: a simulation's figures are drawn by a worker process started before
+    ``draw_apart``: a simulation's figures are drawn by worker processes started before
     it steps (``results.figure_worker``: what a one-run process such as ``ssps run`` gains
     by; a process that has drawn once already has matplotlib imported)."""
     with claimed(Path(out)) as folder:
@@ -46,7 +45,7 @@ def run_into(plan: RunPlan, out: str | Path, figure_worker: bool = False) -> dic
         summary = dict(plan.head)
         try:
             if plan.kind == "simulate":
-                _run_simulation(plan, folder, summary, figure_worker)
+                _run_simulation(plan, folder, summary, draw_apart)
             else:
                 _RUNNERS[plan.kind](plan, folder, summary)
         except NoStableEquilibrium as exc:
@@ -85,15 +84,15 @@ def _run_statics(plan: RunPlan, out_dir: Path, out: dict[str, Any]) -> None:
 
 
 def _run_simulation(plan: RunPlan, out_dir: Path, out: dict[str, Any],
-                    figure_worker: bool) -> None:
-    worker = FigureWorker.start() if figure_worker else None
-    with worker or contextlib.nullcontext():
+                    draw_apart: bool) -> None:
+    shares = len(simulation_figures.SHARES) if draw_apart else 0
+    with figure_worker.started(shares) as workers:
         sim = plan.simulate()
         out["simulate"] = simulation_summary(sim)
         if sim.result.error:
             out["error"] = slave_failure(sim.result.error)
         with interrupts.shielded():
-            simulation_files.write(sim, out_dir, plan.title, worker)
+            simulation_files.write(sim, out_dir, plan.title, workers)
 
 
 # each runner records its results in the summary (its third argument), then writes its files

@@ -1,6 +1,6 @@
-"""The figure worker (``ssps run`` draws a simulation's figures in it while the tables are
-written): it draws what it is sent, in its own session, and when it cannot the run draws in
-its own process, where an error is raised as it was without a worker."""
+"""The figure workers (``ssps run`` draws a simulation's figures in them while the tables are
+written): each draws its share, in its own session, and what they cannot draw the run draws
+in its own process, where an error is raised as it was without them."""
 import os
 import sys
 
@@ -15,6 +15,7 @@ from orchestrator.results.records import Simulation
 
 PNG = b"\x89PNG\r\n\x1a\n"
 STEPS = 200
+DRAWN = ["deformation_history.png", "euler_angles.png", "slack.png"]   # no Sun in the records
 
 
 def _simulation(w_shape=(STEPS // 10, 4, 3)) -> Simulation:
@@ -39,34 +40,44 @@ def _figures(folder):
     return sorted(p.name for p in folder.iterdir() if p.suffix == ".png")
 
 
-def test_the_worker_draws_the_figures_while_the_tables_are_written(tmp_path, monkeypatch):
-    def not_here(*args):
-        raise AssertionError("drawn in the run's process")
+def test_the_workers_draw_the_figures_while_the_tables_are_written(tmp_path, monkeypatch):
+    def not_here(times, records, fields, out_dir, title, names):
+        raise AssertionError(f"{names} drawn in the run's process")
     monkeypatch.setattr(simulation_figures, "draw", not_here)   # the parent's only
-    with FigureWorker.start() as worker:
-        simulation_files.write(_simulation(), tmp_path, "synthetic", worker)
-    assert _figures(tmp_path) == ["deformation_history.png", "euler_angles.png", "slack.png"]
+    with figure_worker.started(len(simulation_figures.SHARES)) as workers:
+        assert len(workers) == 2
+        simulation_files.write(_simulation(), tmp_path, "synthetic", workers)
+    assert _figures(tmp_path) == DRAWN
     assert all((tmp_path / f).read_bytes().startswith(PNG) for f in _figures(tmp_path))
     assert (tmp_path / "timeseries.csv").read_text().count("\n") == STEPS + 1
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".part")]
 
 
-def test_a_figure_that_fails_in_the_worker_is_drawn_here_and_raises_as_before(tmp_path):
-    """A w of the wrong shape: the worker exits 1, the run draws and raises panel_snapshots'
-    own ValueError."""
-    with FigureWorker.start() as worker:
+def test_a_figure_that_fails_in_a_worker_is_drawn_here_and_raises_as_before(tmp_path):
+    """A w of the wrong shape: the worker of Fig. 18 exits 1, the other draws its share, and
+    the run draws Fig. 18 and raises panel_snapshots' own ValueError."""
+    drawn_here = []
+    draw = simulation_figures.draw
+
+    def here(times, records, fields, out_dir, title, names):
+        drawn_here.extend(names)
+        draw(times, records, fields, out_dir, title, names)
+    with figure_worker.started(2) as workers, pytest.MonkeyPatch.context() as patch:
+        patch.setattr(simulation_figures, "draw", here)
         with pytest.raises(ValueError, match="shape"):
             simulation_files.write(_simulation(w_shape=(STEPS // 10, 3, 4)), tmp_path, "",
-                                   worker)
-        assert worker.process.returncode == 1
-    assert (tmp_path / "timeseries.csv").is_file()
+                                   workers)
+        assert [w.process.returncode for w in workers] == [1, 0]
+    assert drawn_here == ["deformation_history.png"]
+    assert "euler_angles.png" in _figures(tmp_path) and (tmp_path / "timeseries.csv").is_file()
 
 
-def test_a_worker_that_cannot_start_leaves_the_drawing_here(monkeypatch, tmp_path):
+def test_workers_that_cannot_start_leave_the_drawing_here(monkeypatch, tmp_path):
     monkeypatch.setattr(sys, "executable", str(tmp_path / "no-python"))
-    assert FigureWorker.start() is None
-    simulation_files.write(_simulation(), tmp_path, "synthetic", None)
-    assert "euler_angles.png" in _figures(tmp_path)
+    with figure_worker.started(2) as workers:
+        assert workers == []
+        simulation_files.write(_simulation(), tmp_path, "synthetic", workers)
+    assert _figures(tmp_path) == DRAWN
 
 
 def test_an_idle_worker_ends_at_once_and_the_terminal_does_not_reach_it(tmp_path):
@@ -80,11 +91,14 @@ def test_an_idle_worker_ends_at_once_and_the_terminal_does_not_reach_it(tmp_path
     assert not list(tmp_path.iterdir())
 
 
-def test_the_worker_reads_no_pickle(tmp_path):
-    """An object array in the request (pickled by numpy) is refused: nothing read runs code."""
+@pytest.mark.parametrize("records, names", [
+    ({"Environment.true_anomaly": np.array([None] * 3)}, ["euler_angles.png"]),
+    ({"Environment.true_anomaly": np.arange(3.0)}, ["../../escape.png"])])
+def test_the_worker_reads_no_pickle_and_draws_only_its_figures(tmp_path, records, names):
+    """An object array in the request (pickled by numpy) is refused — nothing read runs
+    code — and so is a name that is not one of the figures."""
     worker = FigureWorker.start()
-    worker.send(np.arange(3.0), {"Environment.true_anomaly": np.array([None] * 3)}, None,
-                tmp_path, "")
+    worker.send(np.arange(3.0), records, None, tmp_path / "out", "", names)
     assert not worker.drawn() and worker.process.returncode == 1
     assert not list(tmp_path.iterdir())
     assert figure_worker.WAIT_S >= 60          # a loaded machine's drawing is not cut short

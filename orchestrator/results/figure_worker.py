@@ -15,6 +15,7 @@ as it would be without a worker.
 from __future__ import annotations
 
 import contextlib
+import gc
 import io
 import json
 import os
@@ -130,6 +131,7 @@ def _serve() -> int:
                                     meta["title"], [_figure(n) for n in meta["names"]])
     except Exception:                 # the caller draws in its process and sees the error
         return 1
+    gc.freeze()              # the exit skips a last collection of matplotlib's objects
     return 0
 
 

@@ -1,9 +1,16 @@
 """Ten LEO orbits with the Fig. 16 δT (slack changing most steps): the monolithic solve and
 the co-simulation of the three FMUs (strong coupling, iterative, Gauss-Seidel, Jacobi),
-measured in the same run, and the main job as a whole process. Targets (issue 14): monolithic
-< 5 s; strong coupling ≤ 2.5 × of it; Gauss-Seidel and Jacobi ≤ 2.0 ×; the main job ≤ 12 s
-warm. Two floors are printed with them: the three components hand-coupled in plain Python (no
-master, no FMI, no recording), and the time of one FMI call through pythonfmu.
+measured in the same run. Targets (issue 14): monolithic < 5 s; strong coupling ≤ 2.5 × of it;
+Gauss-Seidel and Jacobi ≤ 2.0 ×. Two floors are printed with them: the three components
+hand-coupled in plain Python (no master, no FMI, no recording), and the time of one FMI call
+through pythonfmu.
+
+Then whole processes, warm (``ssps run`` through benchmarks/run_split.py, its wall time split
+by phase: start, imports, set-up, stepping, files, figures, rest): a 1-orbit run, the
+monolithic 10 orbits, the main job, and the main job with its figures drawn in its own process
+instead of the figure workers. Targets (issue 21, a quiet machine): a 1-orbit run ≤ 2 × its
+own stepping; the monolithic 10 orbits ≤ 5 s; the main job ≤ 8 s — with the load average
+printed beside them.
 
 This shared 2-core machine's speed drifts by ±30 % from hour to hour, so the run starts with a
 reference: the time of one band solve of the panel's step matrix (720 DOFs, half-bandwidth 50;
@@ -11,11 +18,15 @@ reference: the time of one band solve of the panel's step matrix (720 DOFs, half
 the tether responses are memory-bound, which the reference does not see: runs minutes apart
 differ by up to 25 %. Times are CPU times of this process (the FMUs run in it), less sensitive
 than wall times to the other core's load.
-Run by hand: python benchmarks/bench_dynamics.py [orbits]"""
+Run by hand: python benchmarks/bench_dynamics.py [orbits] [--whole (only the whole processes)]"""
+import json
+import os
+import resource
 import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -31,6 +42,8 @@ from orchestrator.run.plan import from_scenario
 from orchestrator.scenario.registry import DEFAULT_CONNECTIONS as CONNECTIONS
 
 SCENARIO = PAPER_SCENARIOS / "fig19b_dynamics_leo_thermal.toml"
+RUN_SPLIT = Path(__file__).with_name("run_split.py")
+PHASES = ("start", "imports", "set_up", "stepping", "files", "figures", "rest")
 
 
 def measure(orbits: float, solver: str, algorithm: str = "strong") -> dict:
@@ -109,14 +122,49 @@ def fmi_round_trip_us(repeats: int = 5000) -> float:
     return best * 1e6
 
 
-def main_job_s() -> float:
-    """Wall time [s] of the main job as a whole process — ``ssps run`` of fig19b, imports, set-up
-    and figures included — after a first run has compiled the kernels and built the FMUs."""
+def whole_process(overrides: list[str], in_process_figures: bool = False) -> dict:
+    """``ssps run`` of fig19b with ``overrides``, warm, as a whole process: its wall time [s]
+    split by phase (benchmarks/run_split.py: start, imports, set_up, stepping, files,
+    figures, rest), ``whole`` [s] and ``cpu`` [s] (the process and its figure workers)."""
     with tempfile.TemporaryDirectory() as out:
-        command = [sys.executable, "-m", "orchestrator.cli", "run", str(SCENARIO), "--out", out]
-        started = time.perf_counter()
-        subprocess.run(command, check=True, capture_output=True)
-        return time.perf_counter() - started
+        command = [sys.executable, str(RUN_SPLIT), "--launched", "", *(
+            ["--in-process-figures"] if in_process_figures else []), str(SCENARIO), "--out",
+            out, *(arg for o in overrides for arg in ("--set", o))]
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        command[3] = repr(started := time.perf_counter())
+        proc = subprocess.run(command, check=True, capture_output=True, text=True)
+        done = time.perf_counter()
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    split = json.loads(proc.stdout.strip().splitlines()[-1])
+    split["rest"] += done - split.pop("ended")                 # the interpreter's exit
+    split["whole"] = done - started
+    split["cpu"] = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+    return split
+
+
+def print_whole_processes() -> None:
+    """The split of three warm runs as whole processes, with the load, and the issue-21
+    targets as ratios: a 1-orbit run ≤ 2 × its own stepping; the monolithic 10 orbits ≤ 5 s
+    and the main job ≤ 8 s on a quiet machine (the load average says how quiet)."""
+    runs = (("1 orbit, FMUs (strong)", ["simulation.orbits=1"], False),
+            ("10 orbits, monolithic", ["simulation.solver='monolithic'"], False),
+            ("10 orbits, FMUs: main job", [], False),
+            ("main job, figures here", [], True))
+    print(f"\nwhole processes, wall [s] (load average {os.getloadavg()[0]:.1f} on "
+          f"{os.cpu_count()} CPUs):")
+    print(f"{'':>27s}" + "".join(f"{p:>9s}" for p in (*PHASES, "whole", "CPU")))
+    splits = {}
+    for label, overrides, here in runs:
+        splits[label] = split = whole_process(overrides, here)
+        print(f"{label:>27s}" + "".join(f"{split[p]:9.2f}" for p in (*PHASES, "whole", "cpu")))
+    one, mono, main = (splits[label] for label, *_ in runs[:3])
+    print(f"1 orbit: whole / its stepping          : {one['whole'] / one['stepping']:6.2f} "
+          f"(target 2.0)")
+    print(f"monolithic 10 orbits: whole / 5 s      : {mono['whole'] / 5.0:6.2f} (quiet machine)")
+    print(f"main job: whole / 8 s                  : {main['whole'] / 8.0:6.2f} (quiet machine)")
+    print(f"main job: outside the stepping / whole : "
+          f"{1 - main['stepping'] / main['whole']:6.2f} (figures here: "
+          f"{1 - splits[runs[3][0]]['stepping'] / splits[runs[3][0]]['whole']:.2f})")
 
 
 def reference_solve_us(repeats: int = 2000) -> float:
@@ -136,11 +184,16 @@ def reference_solve_us(repeats: int = 2000) -> float:
 
 
 if __name__ == "__main__":
-    orbits = float(sys.argv[1]) if len(sys.argv) > 1 else 10.0
+    whole_only = "--whole" in sys.argv[1:]
+    args = [a for a in sys.argv[1:] if a != "--whole"]
+    orbits = float(args[0]) if args else 10.0
     for solver in ("monolithic", "cosim"):      # compile the kernels and build the FMUs first
         with from_scenario(load(SCENARIO, ["simulation.orbits=0.01",
                                            f"simulation.solver={solver}"])) as plan:
             plan.simulate(progress=False)
+    if whole_only:
+        print_whole_processes()
+        sys.exit()
     print(f"machine reference: one band solve {reference_solve_us():.1f} µs (quiet: ~30 µs)")
     print(f"{orbits} LEO orbits, Fig. 16 δT, step 5 s")
     mono = measure(orbits, "monolithic")
@@ -159,8 +212,7 @@ if __name__ == "__main__":
                               ("gauss-seidel", seidel, "2.0"), ("jacobi", jacobi, "2.0")):
         print(f"co-simulation {name:>12s} / monolithic : {run['wall'] / mono['wall']:6.2f} "
               f"(target {target})")
-    print(f"main job (ssps run fig19b, whole process, warm): {main_job_s():.1f} s wall "
-          f"(target 12 s)")
     print(f"hand-coupled bound     / monolithic     : {floor / mono['wall']:6.2f} "
           f"(the co-simulation's Python floor, {(floor - mono['wall']) / steps * 1e6:.0f} "
           f"µs a step over the monolithic)")
+    print_whole_processes()

@@ -1,14 +1,20 @@
 """Mesh convergence (issue 5): the first frequencies and the max tether tension at LEO with the
 default (Table 1) tethers as the plate mesh is refined, ``elements_per_subpanel`` = e, tethers
-still at the sub-panel corners. Undamped modes (the paper's definition), δT = 0."""
+still at the sub-panel corners. Undamped modes (the paper's definition), δT = 0. Then the
+dynamics of the main job at e = 2 beside e = 1 over the predictable window
+(``mesh_dynamics``)."""
 from __future__ import annotations
+
+from pathlib import Path
 
 from components.structure.equilibrium import solve_equilibrium
 from components.structure.floating_frame import FloatingFrameModel
 from components.structure.modes import natural_modes
 from components.orbit import DEFAULT_ALTITUDE, CircularOrbit
 from components.structure.params import StructureParams
+from orchestrator.report import mesh_dynamics
 from orchestrator.results.labels import NAMED, labelled_frequencies
+from orchestrator.scenario.file import Scenario
 
 MODE_COUNT = 20                # enough to hold yaw, pitch, roll and two bending modes
 
@@ -48,17 +54,20 @@ def render_convergence(rows: list[dict]) -> list[str]:
     return lines
 
 
-def convergence_section(e_values=(1, 2, 4)) -> list[str]:
-    """The ``ssps reproduce`` report section."""
+def convergence_section(main_job: Scenario | None = None, out: Path | None = None,
+                        e_values=(1, 2, 4)) -> list[str]:
+    """The ``ssps reproduce`` report section: the statics at ``e_values``, then — given the
+    main job's scenario and the report's folder ``out`` where it ran — its dynamics at e = 2
+    beside it (``mesh_dynamics``)."""
     lines = ["## Mesh convergence", "",
              f"LEO ({DEFAULT_ALTITUDE / 1e3:g} km), Table 1 tethers, δT = 0, undamped modes; each "
              "sub-panel split into e × e plate elements, tethers at the sub-panel corners "
              "(`orchestrator/report/convergence.py`).", ""]
     try:
-        rows = mesh_convergence(e_values)
+        lines += render_convergence(mesh_convergence(e_values)) + [""]
     except Exception as exc:          # the report still gets written
-        return lines + [f"**Failed:** {type(exc).__name__}: {exc}", ""]
-    return lines + render_convergence(rows) + [""]
+        lines += [f"**Failed:** {type(exc).__name__}: {exc}", ""]
+    return lines + (mesh_dynamics.section(main_job, out) if main_job is not None else [])
 
 
 def _num(v) -> str:

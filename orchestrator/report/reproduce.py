@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from orchestrator.report import control as report_control
-from orchestrator.report import induced
+from orchestrator.report import induced, mesh_dynamics
 from orchestrator.report import sun as report_sun
 from orchestrator.report.convergence import convergence_section
 from orchestrator.report.markdown import EMPTY, fmt, table
@@ -74,7 +74,8 @@ def reproduce(out_dir: str | Path, overrides: list[str] = ()) -> bool:
         derived = log.timed("thermally induced motion", _with_induced, scenarios, summaries,
                             out)
         _progress("mesh convergence")
-        convergence = log.timed("mesh convergence", convergence_section)
+        main_job = next((s for s in scenarios if s.name == mesh_dynamics.MAIN_JOB), None)
+        convergence = log.timed("mesh convergence", convergence_section, main_job, out)
         path = out / "report.md"
         report = (render(scenarios, derived, out)
                   + "\n".join(report_sun.section(sun_runs, summaries, out)

@@ -1,6 +1,6 @@
 """Mesh convergence of the dynamics: fig19b (10 LEO orbits under the Fig. 16 δT) with each
 sub-panel split into e = 2 × 2 plate elements beside the main job's e = 1, compared over the
-predictable window only (``WHY``)."""
+first orbits only, until the two runs part (``WHY``)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -16,18 +16,22 @@ from orchestrator.scenario.file import Scenario
 
 MAIN_JOB = "fig19b_dynamics_leo_thermal"
 REFINED_E = 2
-WINDOW_ORBITS = 4.0      # roll and yaw: orbits 0–4, within the horizons of 6.8 and 7.5 orbits
-PITCH_ORBIT = 2          # fig19b's largest pitch falls in its 2nd orbit (θ ≈ 7 rad)
-FRACTION = 0.1           # a difference above 10 % of the amplitude: no longer the mesh's
-WHY = ("Why over a window: fig19b's roll and yaw are sensitive. Two runs whose inputs differ "
-       "in the 7th digit part by about 6.8 (roll) and 7.5 (yaw) orbits — their spread grows "
-       "about tenfold per orbit (docs/predictability.md) — and a finer mesh is such a change "
-       "from the first step: it lowers the first bending frequencies by 0.7 % (the table "
-       "above). Beyond the horizon the difference of the two meshes is the amplified "
-       "difference of any two nearby runs, whatever the mesh; within it, it is the mesh's. "
-       "So the pitch is compared at its maximum, reached in orbit 2, and roll and yaw over "
-       f"orbits 0–{WINDOW_ORBITS:g}; the last column says when the two runs part by more than "
-       f"{FRACTION:.0%} of the amplitude.")
+FRACTION = 0.1           # runs part when they differ by 10 % of the largest angle
+# per angle, the windows compared [orbits]: the first orbit, where both meshes are
+# predictable, then the pitch's maximum (fig19b's falls in orbit 2, θ ≈ 7 rad) and roll and
+# yaw over orbits 0–4
+WINDOWS = {"roll": ((0.0, 1.0), (0.0, 4.0)), "pitch": ((0.0, 1.0), (1.0, 2.0)),
+           "yaw": ((0.0, 1.0), (0.0, 4.0))}
+WHY = ("fig19b's motion is sensitive: a perturbation grows about tenfold per orbit (two runs "
+       "whose inputs differ in the 7th digit part by 10 % of the amplitude after 6.8 orbits in "
+       "roll and 7.5 in yaw). A finer mesh is a perturbation from the first step, and a large "
+       "one — it lowers the first bending frequencies by 0.7 % (the table above) — so the two "
+       "meshes compare only until they part: the largest angles over the first orbit, the "
+       "pitch's maximum (reached in orbit 2), roll and yaw over orbits 0–4, and in the last "
+       f"column the time at which the two histories first differ by more than {FRACTION:.0%} "
+       "of the angle's largest value over the first orbit. Before it the difference is the mesh's discretisation error; "
+       "after it, that error amplified by the sensitivity, as any input's last digits are "
+       "after about 7 orbits.")
 
 
 def refined(scenario: Scenario, e: int = REFINED_E) -> Scenario:
@@ -37,45 +41,45 @@ def refined(scenario: Scenario, e: int = REFINED_E) -> Scenario:
         "scenario.description": f"{scenario.description} — {e} × {e} elements per sub-panel"})
 
 
-def window_comparison(coarse: History, fine: History, period: float,
-                      window_orbits: float = WINDOW_ORBITS) -> dict[str, dict]:
-    """Per angle, the coarse and the fine mesh over their common times up to
-    ``window_orbits`` × ``period`` [s] (the pitch over its orbit ``PITCH_ORBIT``): each run's
-    max |θ| [rad] there (``coarse``, ``fine``), their relative ``change``, the largest
-    |θ_fine − θ_coarse| relative to the coarse run's max |θ| over the window
-    (``difference``), and ``apart_orbits``, the first time [orbits] over the whole run when
-    that difference exceeds ``FRACTION`` of the amplitude (None: never)."""
+def window_comparison(coarse: History, fine: History, period: float) -> list[dict]:
+    """The coarse and the fine mesh over their common times, per angle and window of
+    ``WINDOWS`` (orbits of ``period`` [s], cut to the runs' length, once): each run's largest
+    |θ| [rad] there (``coarse``, ``fine``), their relative ``change``, the largest
+    |θ_fine − θ_coarse| relative to the coarse run's largest |θ| there (``difference``), and
+    ``apart``, the first time [orbits] of the whole run when the two differ by more than
+    ``FRACTION`` of the coarse run's largest |θ| over the first orbit (None: never)."""
     n = min(len(coarse.times), len(fine.times))
     if not np.allclose(coarse.times[:n], fine.times[:n], rtol=1e-9, atol=0.0):
         raise ValueError("the two runs do not sample the same times")
-    orbit = coarse.times[:n] / period
-    delta = np.abs(fine.angles[:n] - coarse.angles[:n])
-    out = {}
+    orbit, a, b = coarse.times[:n] / period, coarse.angles[:n], fine.angles[:n]
+    delta, rows = np.abs(b - a), []
     for k, axis in enumerate(AXES):
-        span = ((orbit >= PITCH_ORBIT - 1) & (orbit <= PITCH_ORBIT) if axis == "pitch"
-                else orbit <= window_orbits)
-        if not span.any():                          # a run shorter than the pitch's orbit
-            span = orbit <= window_orbits
-        peak = float(np.max(np.abs(coarse.angles[:n][span, k])))
-        fine_peak = float(np.max(np.abs(fine.angles[:n][span, k])))
-        apart = np.flatnonzero(delta[:, k] > FRACTION * peak)
-        out[axis] = {"coarse": peak, "fine": fine_peak, "change": fine_peak / peak - 1.0,
-                     "difference": float(np.max(delta[span, k])) / peak,
-                     "apart_orbits": float(orbit[apart[0]]) if apart.size else None,
-                     "window": (float(orbit[span][0]), float(orbit[span][-1]))}
-    return out
+        first = np.max(np.abs(a[orbit <= 1.0, k]))
+        parted = np.flatnonzero(delta[:, k] > FRACTION * first)
+        for low, high in WINDOWS[axis]:
+            span = (orbit >= low) & (orbit <= high)
+            window = (float(orbit[span][0]), float(orbit[span][-1])) if span.any() else None
+            if window is None or rows and (rows[-1]["axis"], rows[-1]["window"]) == (
+                    axis, window):                   # the run ends before the window
+                continue
+            peak, fine_peak = np.max(np.abs(a[span, k])), np.max(np.abs(b[span, k]))
+            rows.append({"axis": axis, "window": window,
+                         "coarse": float(peak), "fine": float(fine_peak),
+                         "change": float(fine_peak / peak - 1.0),
+                         "difference": float(np.max(delta[span, k]) / peak),
+                         "apart": float(orbit[parted[0]]) if parted.size else None})
+    return rows
 
 
-def render(comparison: dict[str, dict], e: int = REFINED_E) -> list[str]:
+def render(rows: list[dict], e: int = REFINED_E) -> list[str]:
     """The Markdown table of ``window_comparison`` (no '|' in a cell: Markdown splits there)."""
-    rows = [[axis, f"{c['window'][0]:.2g}–{c['window'][1]:.3g}", c["coarse"], c["fine"],
-             f"{c['change']:+.2e}", f"{c['difference']:.2e}",
-             EMPTY if c["apart_orbits"] is None else f"{c['apart_orbits']:.2f}"]
-            for axis, c in comparison.items()]
+    cells = [[r["axis"], f"{r['window'][0]:.2g}–{r['window'][1]:.3g}", r["coarse"], r["fine"],
+              f"{r['change']:+.2e}", f"{r['difference']:.2e}",
+              EMPTY if r["apart"] is None else f"{r['apart']:.2f}"] for r in rows]
     return table(["angle", "orbits", "e = 1: largest angle [rad]",
                   f"e = {e}: largest angle [rad]", "change",
                   "largest difference / largest angle",
-                  f"difference > {FRACTION:.0%} of the largest angle from orbit"], rows)
+                  f"the runs part ({FRACTION:.0%}) at orbit"], cells)
 
 
 def section(main_job: Scenario, out: Path) -> list[str]:

@@ -1,6 +1,6 @@
 """A simulation's figures drawn in worker processes, started before the run steps: they import
 matplotlib while the run steps and draw while the run writes its tables, each its share
-(``simulation_figures.SHARES``), so that a one-run process (``ssps run``) waits only for what
+(``simulation_figures.shares``), so that a one-run process (``ssps run``) waits only for what
 is left of the drawing.
 
 A worker (``python -m orchestrator.results.figure_worker``) reads one request from its
@@ -33,16 +33,17 @@ WAIT_S = 600.0        # the longest wait for the worker's figures [s] before it 
 
 
 class FigureWorker:
-    """The parent's side: ``start`` the worker, ``send`` it a run's arrays once, ``drawn``
-    waits for it; ``close`` (or the ``with`` block's end) lets it go."""
+    """The parent's side: ``start`` the worker of a ``share`` of the figures, ``send`` it a
+    run's arrays once, ``drawn`` waits for it; ``close`` (or the ``with`` block's end) lets
+    it go."""
 
-    def __init__(self, process: subprocess.Popen):
-        self.process, self.sent = process, False
+    def __init__(self, process: subprocess.Popen, share: tuple[str, ...]):
+        self.process, self.share, self.sent = process, share, False
 
     @classmethod
-    def start(cls) -> FigureWorker | None:
-        """A worker importing what it draws with, or None when no process can be started.
-        It imports this code, from where this process does."""
+    def start(cls, share: tuple[str, ...]) -> FigureWorker | None:
+        """A worker of the figures ``share`` importing what it draws with, or None when no
+        process can be started. It imports this code, from where this process does."""
         root = str(Path(__file__).resolve().parents[2])
         path = os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)
         try:
@@ -52,14 +53,14 @@ class FigureWorker:
                                        start_new_session=True)
         except OSError:
             return None
-        return cls(process)
+        return cls(process, share)
 
     def send(self, times: np.ndarray, records: dict[str, np.ndarray],
-             fields: dict[str, np.ndarray] | None, out_dir: Path, title: str,
-             names: tuple[str, ...]) -> None:
-        """The worker draws the figures ``names`` of these arrays (``simulation_figures.draw``)
-        into ``out_dir`` while the caller goes on."""
-        meta = {"out_dir": str(Path(out_dir).resolve()), "title": title, "names": list(names),
+             fields: dict[str, np.ndarray] | None, out_dir: Path, title: str) -> None:
+        """The worker draws its share of the figures of these arrays
+        (``simulation_figures.draw``) into ``out_dir`` while the caller goes on."""
+        meta = {"out_dir": str(Path(out_dir).resolve()), "title": title,
+                "names": list(self.share),
                 "records": list(records), "fields": None if fields is None else list(fields)}
         arrays = {"times": times, **{f"record{i}": v for i, v in enumerate(records.values())},
                   **{f"field_{k}": v for k, v in (fields or {}).items()}}
@@ -102,9 +103,10 @@ class FigureWorker:
 
 
 @contextlib.contextmanager
-def started(count: int) -> Iterator[list[FigureWorker]]:
-    """``count`` workers (fewer when some cannot start), let go when the block ends."""
-    workers = [w for w in (FigureWorker.start() for _ in range(count)) if w is not None]
+def started(shares) -> Iterator[list[FigureWorker]]:
+    """A worker per share of the figures (none for those that cannot start), let go when the
+    block ends."""
+    workers = [w for w in map(FigureWorker.start, shares) if w is not None]
     try:
         yield workers
     finally:

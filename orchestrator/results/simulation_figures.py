@@ -2,7 +2,7 @@
 (Figs. 19, 22), the slack count and the largest tension, the Sun (skin temperatures, δT, the
 radiation torque) and the panel's deformation (Fig. 18) — the ones the records allow. Drawn
 from plain arrays (the records by name, the fields), so that this process or the figure
-workers (``figure_worker``) can draw them, each its share (``SHARES``)."""
+workers (``figure_worker``) can draw them, each its share (``shares``)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -51,8 +51,16 @@ def _deformation(fig, anomaly, times, records, fields, path, title) -> None:
 # each figure's file and how it is drawn (when the records allow it)
 FIGURES = {"euler_angles.png": _angles, "slack.png": _slack, "sun.png": _sun,
            "deformation_history.png": _deformation}
-# the figures in shares of about equal drawing time, one per worker (main job: 0.5 s, 0.4 s)
-SHARES = (("deformation_history.png",), ("euler_angles.png", "slack.png", "sun.png"))
+
+
+def shares(cpus: int | None) -> tuple[tuple[str, ...], ...]:
+    """The figures in shares, one per figure worker: with ``cpus`` ≤ 2 all in one (one CPU
+    steps, the other draws: on this 2-core machine a second worker took 0.15 s off the main
+    job's end for 0.8 s more CPU, its interpreter, numpy and matplotlib); with more, Fig. 18
+    apart from the rest, of about equal drawing time (the main job's: 0.5 s and 0.4 s)."""
+    if (cpus or 1) <= 2:
+        return (tuple(FIGURES),)
+    return (("deformation_history.png",), ("euler_angles.png", "slack.png", "sun.png"))
 
 
 def draw(times: np.ndarray, records: dict[str, np.ndarray],

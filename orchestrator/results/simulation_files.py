@@ -31,9 +31,9 @@ def write(sim: Simulation, out_dir: Path, title: str = "",
     names = ([anomaly_key] if anomaly_key else []) + sorted(k for k in records
                                                             if k != anomaly_key)
     figures = anomaly_key is not None and len(sim.times) > 0
-    shares = list(zip(workers, simulation_figures.SHARES)) if figures else []
-    for worker, share in shares:
-        worker.send(sim.times, records, sim.fields, out_dir, title, share)
+    workers = list(workers) if figures else []
+    for worker in workers:
+        worker.send(sim.times, records, sim.fields, out_dir, title)
     try:
         with atomic.replacing(out_dir / "timeseries.csv") as f:
             csv.writer(f).writerow(["time_s"] + names)
@@ -42,7 +42,7 @@ def write(sim: Simulation, out_dir: Path, title: str = "",
         if len(sim.times) and sim.fields is not None:
             _write_fields(sim, records.get(anomaly_key), out_dir)
     finally:
-        drawn = {name for worker, share in shares if worker.drawn() for name in share}
+        drawn = {name for worker in workers if worker.drawn() for name in worker.share}
     left = [name for name in simulation_figures.FIGURES if name not in drawn]
     if figures and left:
         simulation_figures.draw(sim.times, records, sim.fields, out_dir, title, left)

@@ -11,6 +11,7 @@ SIGTERM) is recorded too and raised again.
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
@@ -85,7 +86,7 @@ def _run_statics(plan: RunPlan, out_dir: Path, out: dict[str, Any]) -> None:
 
 def _run_simulation(plan: RunPlan, out_dir: Path, out: dict[str, Any],
                     draw_apart: bool) -> None:
-    shares = len(simulation_figures.SHARES) if draw_apart else 0
+    shares = simulation_figures.shares(os.cpu_count()) if draw_apart else ()
     with figure_worker.started(shares) as workers:
         sim = plan.simulate()
         out["simulate"] = simulation_summary(sim)

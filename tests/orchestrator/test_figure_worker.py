@@ -40,12 +40,17 @@ def _figures(folder):
     return sorted(p.name for p in folder.iterdir() if p.suffix == ".png")
 
 
-def test_the_workers_draw_the_figures_while_the_tables_are_written(tmp_path, monkeypatch):
+@pytest.mark.parametrize("cpus, count", [(2, 1), (8, 2)])
+def test_the_workers_draw_the_figures_while_the_tables_are_written(tmp_path, monkeypatch,
+                                                                   cpus, count):
+    """One worker on two CPUs, two on more, each its share; none drawn in the run's
+    process."""
     def not_here(times, records, fields, out_dir, title, names):
         raise AssertionError(f"{names} drawn in the run's process")
     monkeypatch.setattr(simulation_figures, "draw", not_here)   # the parent's only
-    with figure_worker.started(len(simulation_figures.SHARES)) as workers:
-        assert len(workers) == 2
+    with figure_worker.started(simulation_figures.shares(cpus)) as workers:
+        assert len(workers) == count
+        assert sorted(n for w in workers for n in w.share) == sorted(simulation_figures.FIGURES)
         simulation_files.write(_simulation(), tmp_path, "synthetic", workers)
     assert _figures(tmp_path) == DRAWN
     assert all((tmp_path / f).read_bytes().startswith(PNG) for f in _figures(tmp_path))
@@ -62,7 +67,8 @@ def test_a_figure_that_fails_in_a_worker_is_drawn_here_and_raises_as_before(tmp_
     def here(times, records, fields, out_dir, title, names):
         drawn_here.extend(names)
         draw(times, records, fields, out_dir, title, names)
-    with figure_worker.started(2) as workers, pytest.MonkeyPatch.context() as patch:
+    with figure_worker.started(simulation_figures.shares(8)) as workers, \
+            pytest.MonkeyPatch.context() as patch:
         patch.setattr(simulation_figures, "draw", here)
         with pytest.raises(ValueError, match="shape"):
             simulation_files.write(_simulation(w_shape=(STEPS // 10, 3, 4)), tmp_path, "",
@@ -74,7 +80,7 @@ def test_a_figure_that_fails_in_a_worker_is_drawn_here_and_raises_as_before(tmp_
 
 def test_workers_that_cannot_start_leave_the_drawing_here(monkeypatch, tmp_path):
     monkeypatch.setattr(sys, "executable", str(tmp_path / "no-python"))
-    with figure_worker.started(2) as workers:
+    with figure_worker.started(simulation_figures.shares(8)) as workers:
         assert workers == []
         simulation_files.write(_simulation(), tmp_path, "synthetic", workers)
     assert _figures(tmp_path) == DRAWN
@@ -84,7 +90,7 @@ def test_an_idle_worker_ends_at_once_and_the_terminal_does_not_reach_it(tmp_path
     """Sent nothing (a run on no orbit), it is ended when let go; it runs in its own
     session, so the terminal's Ctrl-C stops the run, never the drawing of what it
     computed."""
-    worker = FigureWorker.start()
+    worker = FigureWorker.start(("euler_angles.png",))
     assert os.getsid(worker.process.pid) != os.getsid(0)
     worker.close()
     assert worker.process.returncode is not None and not worker.drawn()
@@ -92,13 +98,13 @@ def test_an_idle_worker_ends_at_once_and_the_terminal_does_not_reach_it(tmp_path
 
 
 @pytest.mark.parametrize("records, names", [
-    ({"Environment.true_anomaly": np.array([None] * 3)}, ["euler_angles.png"]),
-    ({"Environment.true_anomaly": np.arange(3.0)}, ["../../escape.png"])])
+    ({"Environment.true_anomaly": np.array([None] * 3)}, ("euler_angles.png",)),
+    ({"Environment.true_anomaly": np.arange(3.0)}, ("../../escape.png",))])
 def test_the_worker_reads_no_pickle_and_draws_only_its_figures(tmp_path, records, names):
     """An object array in the request (pickled by numpy) is refused — nothing read runs
     code — and so is a name that is not one of the figures."""
-    worker = FigureWorker.start()
-    worker.send(np.arange(3.0), records, None, tmp_path / "out", "", names)
+    worker = FigureWorker.start(names)
+    worker.send(np.arange(3.0), records, None, tmp_path / "out", "")
     assert not worker.drawn() and worker.process.returncode == 1
     assert not list(tmp_path.iterdir())
     assert figure_worker.WAIT_S >= 60          # a loaded machine's drawing is not cut short

@@ -138,7 +138,8 @@ def whole_process(overrides: list[str], in_process_figures: bool = False) -> dic
     split = json.loads(proc.stdout.strip().splitlines()[-1])
     split["rest"] += done - split.pop("ended")                 # the interpreter's exit
     split["whole"] = done - started
-    split["cpu"] = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+    split["cpu"]["whole"] = split.pop("self_cpu")
+    split["cpu_all"] = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
     return split
 
 
@@ -150,13 +151,14 @@ def print_whole_processes() -> None:
             ("10 orbits, monolithic", ["simulation.solver='monolithic'"], False),
             ("10 orbits, FMUs: main job", [], False),
             ("main job, figures here", [], True))
-    print(f"\nwhole processes, wall [s] (load average {os.getloadavg()[0]:.1f} on "
-          f"{os.cpu_count()} CPUs):")
-    print(f"{'':>27s}" + "".join(f"{p:>9s}" for p in (*PHASES, "whole", "CPU")))
+    print(f"\nwhole processes, wall [s] / the process's CPU [s] (load average "
+          f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs; 'all': with its figure workers):")
+    print(f"{'':>27s}" + "".join(f"{p:>12s}" for p in (*PHASES, "whole")) + f"{'CPU all':>9s}")
     splits = {}
     for label, overrides, here in runs:
         splits[label] = split = whole_process(overrides, here)
-        print(f"{label:>27s}" + "".join(f"{split[p]:9.2f}" for p in (*PHASES, "whole", "cpu")))
+        print(f"{label:>27s}" + "".join(f"{split[p]:6.2f}/{split['cpu'][p]:<5.2f}"
+                                        for p in (*PHASES, "whole")) + f"{split['cpu_all']:9.2f}")
     one, mono, main = (splits[label] for label, *_ in runs[:3])
     print(f"1 orbit: whole / its stepping          : {one['whole'] / one['stepping']:6.2f} "
           f"(target 2.0)")

@@ -7,8 +7,8 @@ The phases are read from the system-wide monotonic clock, here and in the parent
 e.g. bench_dynamics.py, passes its launch time), and add up to the whole.
 
 Run by hand: python benchmarks/run_split.py [--launched T] [--in-process-figures] SCENARIO
-[ssps run arguments]; prints one JSON line {phase: seconds, ...} on stdout after ssps's own
-output.
+[ssps run arguments]; prints one JSON line {phase: wall seconds, ..., "cpu": {phase: this
+process's CPU seconds}} on stdout after ssps's own output (the exit is the launcher's to add).
 """
 import time
 
@@ -22,15 +22,17 @@ PHASES = ("start", "imports", "set_up", "stepping", "files", "figures", "rest")
 
 
 def _timed(owner, name: str, into: dict, key: str) -> None:
-    """``owner.name`` replaced by itself timed: its wall time [s] added to ``into[key]``."""
+    """``owner.name`` replaced by itself timed: its wall time [s] added to ``into[key]``, its
+    CPU time [s] (this process's) to ``into[key + "_cpu"]``."""
     original = getattr(owner, name)
 
     def timed(*args, **kwargs):
-        started = time.perf_counter()
+        started, cpu = time.perf_counter(), time.process_time()
         try:
             return original(*args, **kwargs)
         finally:
             into[key] = into.get(key, 0.0) + time.perf_counter() - started
+            into[key + "_cpu"] = into.get(key + "_cpu", 0.0) + time.process_time() - cpu
     setattr(owner, name, timed)
 
 
@@ -54,16 +56,19 @@ def main(argv: list[str]) -> dict:
     if in_process:
         run_into = folder.run_into
         folder.run_into = lambda p, out, draw_apart=False: run_into(p, out)
-    imported = time.perf_counter()
+    imported, imported_cpu = time.perf_counter(), time.process_time()
     status = cli.entry_point(["run", *argv])
-    ended = time.perf_counter()
-    split = {"start": FIRST - launched, "imports": imported - FIRST,
-             "set_up": spans.get("set_up", 0.0), "stepping": spans.get("stepping", 0.0),
-             "files": spans.get("written", 0.0) - spans.get("figures", 0.0),
-             "figures": spans.get("figures", 0.0)}
-    split["rest"] = ended - imported - sum(split[k] for k in PHASES[2:6])
+    ended, ended_cpu = time.perf_counter(), time.process_time()
+    split = {"start": FIRST - launched, "imports": imported - FIRST}
+    split["cpu"] = {"start": 0.0, "imports": imported_cpu}
+    for phase, key in zip(PHASES[2:6], ("set_up", "stepping", "written", "figures")):
+        split[phase] = spans.get(key, 0.0)
+        split["cpu"][phase] = spans.get(key + "_cpu", 0.0)
+    for times, end in ((split, ended - imported), (split["cpu"], ended_cpu - imported_cpu)):
+        times["files"] -= times["figures"]
+        times["rest"] = end - sum(times[k] for k in PHASES[2:6])
     usage = resource.getrusage(resource.RUSAGE_SELF)
-    return {**split, "status": status, "cpu": usage.ru_utime + usage.ru_stime,
+    return {**split, "status": status, "self_cpu": usage.ru_utime + usage.ru_stime,
             "ended": ended}
 
 

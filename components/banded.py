@@ -13,13 +13,14 @@ import math
 
 import numpy as np
 import scipy.sparse as sp
-from numba import njit
 from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+from components.kernel_cache import kernel
 
 _BANDED_LIMIT = 0.15   # banded only if the half-bandwidth is below this fraction of n
 
 
-@njit(cache=True, fastmath=True)
+@kernel(fastmath=True)
 def cholesky_banded(rows: np.ndarray) -> tuple[np.ndarray, bool]:
     """U with A = UᵀU in the rows layout (right-looking), and whether A is positive definite."""
     n, w = rows.shape[0], rows.shape[1] - 1
@@ -41,7 +42,7 @@ def cholesky_banded(rows: np.ndarray) -> tuple[np.ndarray, bool]:
     return u, True
 
 
-@njit(cache=True, fastmath=True)
+@kernel(fastmath=True)
 def cho_solve_banded(u: np.ndarray, b: np.ndarray) -> np.ndarray:
     """x = (UᵀU)⁻¹ b for k right-hand sides given as the rows of b (k, n), interleaved row by
     row (the passes are latency-bound: four columns cost about two)."""
@@ -74,7 +75,7 @@ def cho_solve_banded(u: np.ndarray, b: np.ndarray) -> np.ndarray:
     return x[:, :n].copy()
 
 
-@njit(cache=True, fastmath=True)
+@kernel(fastmath=True)
 def symmetric_band_matvec_pair(a: np.ndarray, x: np.ndarray, b: np.ndarray, y: np.ndarray
                                ) -> np.ndarray:
     """A x + B y for symmetric A, B of one band in the rows layout, in one pass."""
@@ -97,7 +98,7 @@ def symmetric_band_matvec_pair(a: np.ndarray, x: np.ndarray, b: np.ndarray, y: n
     return out[:n].copy()
 
 
-@njit(cache=True, fastmath=True)
+@kernel(fastmath=True)
 def symmetric_band_quadratic_pair(a: np.ndarray, x: np.ndarray, b: np.ndarray, y: np.ndarray
                                   ) -> tuple[float, float]:
     """(xᵀA x, yᵀB y) for symmetric A, B of one band in the rows layout, in one pass:

@@ -11,18 +11,19 @@ arrays or floats alike).
 """
 from __future__ import annotations
 
-from numba import njit
+from components.kernel_cache import kernel
+
 
 GAMMA, BETA = 0.5, 0.25
 
 
-@njit(cache=True)
+@kernel
 def predict(x, v, a, h: float):
     """Predictors (x̃, ṽ) of a step of ``h`` [s] from (x, v, a) at its start."""
     return x + h * v + (0.5 - BETA) * h * h * a, v + (1.0 - GAMMA) * h * a
 
 
-@njit(cache=True)
+@kernel
 def correct(x_pred, v_pred, a, h: float):
     """(x₁, v₁) at the end of the step from the predictors and the end acceleration a₁."""
     return x_pred + BETA * h * h * a, v_pred + GAMMA * h * a

@@ -14,9 +14,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from ..frames import SINGULAR_COS_PITCH, body_rate_from_euler321_rates, dcm_BO
+from ..kernel_cache import kernel
 from ..newmark import BETA, GAMMA, correct, predict
 
 
@@ -33,7 +33,7 @@ def state_from_euler_rates(euler, euler_rates, orbit_rate: float) -> np.ndarray:
     return np.concatenate((euler, omega))
 
 
-@njit(cache=True)
+@kernel
 def euler_equation(wx: float, wy: float, wz: float, c3, inertia_diag, orbit_rate: float,
                    torque_B) -> tuple[float, float, float]:
     """ω̇_BI [rad/s²] from Euler's equation J ω̇ = 3n² c3 × J c3 + τ − ω × J ω, principal J.
@@ -64,7 +64,7 @@ def euler_angle_accelerations(euler, euler_rates, inertia: np.ndarray, orbit_rat
     return acc
 
 
-@njit(cache=True)
+@kernel
 def _orbital_frame_in_B(euler, euler_rates):
     """(c2, c3, ω_BO): columns 2 and 3 of [BO] = R1(roll) R2(pitch) R3(yaw) [1] and
     ω_BO = E(θ) θ̇ [rad/s] in B, on scalars."""
@@ -78,7 +78,7 @@ def _orbital_frame_in_B(euler, euler_rates):
                     -dpitch * sr + dyaw * cr * cp)
 
 
-@njit(cache=True)
+@kernel
 def torque_power(euler, euler_rates, torque_B) -> float:
     """ω_BO · τ [W]: the rate at which a torque τ [N m] in B changes the Jacobi integral,
     ω_BO = E(θ) θ̇ the body's rate relative to O."""
@@ -86,7 +86,7 @@ def torque_power(euler, euler_rates, torque_B) -> float:
     return bx * torque_B[0] + by * torque_B[1] + bz * torque_B[2]
 
 
-@njit(cache=True)
+@kernel
 def _jacobi(c2, c3, omega_bo, jx, jy, jz, orbit_rate) -> float:
     """E = ½ ω_BOᵀ J ω_BO + (3/2) n² c3ᵀ J c3 − ½ n² c2ᵀ J c2 [J], principal J."""
     n2 = orbit_rate * orbit_rate
@@ -96,7 +96,7 @@ def _jacobi(c2, c3, omega_bo, jx, jy, jz, orbit_rate) -> float:
             - 0.5 * n2 * (jx * c2[0] ** 2 + jy * c2[1] ** 2 + jz * c2[2] ** 2))
 
 
-@njit(cache=True)
+@kernel
 def attitude_invariants(euler, euler_rates, jx, jy, jz, orbit_rate) -> np.ndarray:
     """(Jacobi integral [J], J ω_BI (3) [N m s]) of the angles θ [rad] and rates θ̇ [rad/s]:
     the Attitude's energy and angular momentum outputs, compiled (they are read every step)."""
@@ -110,7 +110,7 @@ def attitude_invariants(euler, euler_rates, jx, jy, jz, orbit_rate) -> np.ndarra
     return out
 
 
-@njit(cache=True)
+@kernel
 def angle_accelerations(euler, euler_rates, jx, jy, jz, orbit_rate, torque_B):
     """``euler_angle_accelerations`` compiled, on scalars (the inner loop of every attitude
     step); NaN at the 3-2-1 singularity."""
@@ -139,7 +139,7 @@ _TOLERANCE = 1e-13            # relative change of θ̈ that ends an implicit it
 _FLOOR = 1e-10                # below this, a change that stops shrinking is round-off
 
 
-@njit(cache=True)
+@kernel
 def converged(change: float, last: float, scale: float) -> bool:
     """End of an implicit iteration on θ̈: the change is below 1e-13 of ``scale`` [rad/s²],
     or it no longer shrinks while below 1e-10 of it (the round-off floor of F)."""
@@ -160,7 +160,7 @@ def raise_for_status(status: int, dt: float) -> None:
 CONVERGED, SINGULAR, DIVERGED = 0, 1, 2
 
 
-@njit(cache=True)
+@kernel
 def _newmark_step(euler, rates, accelerations, dt, jx, jy, jz, orbit_rate, torque_B):
     """One implicit Newmark step of ``dt`` [s]: θ̈ at the end of the step satisfies
     θ̈ = F(θ, θ̇, τ) there, with τ [N m] the torque at the step's end; (θ, θ̇, θ̈, status).
@@ -206,7 +206,7 @@ def jacobi_integral(x: np.ndarray, inertia: np.ndarray, orbit_rate: float) -> fl
 _NEWTON_MAX = 50
 
 
-@njit(cache=True)
+@kernel
 def coupled_attitude_acceleration(theta_p, rate_p, h, tau0, t_matrix, jx, jy, jz, n, start):
     """θ̈ [rad/s²] at the end of a Newmark step of ``h`` [s] under a torque affine in it,
     τ = τ₀ + T θ̈ [N m] (the panel's, in the monolithic solve): Newton on
@@ -242,7 +242,7 @@ def coupled_attitude_acceleration(theta_p, rate_p, h, tau0, t_matrix, jx, jy, jz
     return a, DIVERGED
 
 
-@njit(cache=True)
+@kernel
 def newmark_substeps(euler, rates, accelerations, h, substeps, jx, jy, jz, orbit_rate,
                      torque_start, torque_end):
     """A step of ``h`` [s] in ``substeps`` equal Newmark sub-steps, the torque [N m] linear
@@ -263,7 +263,7 @@ _ANGLE_PROBE = 1e-7        # [rad]: central differences of F in θ (angles ~1e-2
 _RATE_PROBE = 1e-9         # [rad/s]: and in θ̇ (rates ~1e-6 rad/s)
 
 
-@njit(cache=True)
+@kernel
 def acceleration_jacobians(euler, rates, jx, jy, jz, orbit_rate, torque):
     """(∂F/∂θ, ∂F/∂θ̇, ∂F/∂τ) of θ̈ = F(θ, θ̇, τ) by central differences: F is affine in
     τ, and smooth in θ and θ̇ at the probes above (round-off ~1e-11 of each Jacobian)."""
@@ -290,7 +290,7 @@ def acceleration_jacobians(euler, rates, jx, jy, jz, orbit_rate, torque):
     return out
 
 
-@njit(cache=True)
+@kernel
 def step_response(euler, rates, accelerations, h, substeps, jx, jy, jz, orbit_rate,
                   torque_start, torque_end):
     """The end of a step of ``h`` [s] (``newmark_substeps``) with the torque held at

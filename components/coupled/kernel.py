@@ -9,9 +9,9 @@ both. ``coupled_steps`` runs the whole time loop compiled.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from components.attitude.dynamics import DIVERGED, SINGULAR, coupled_attitude_acceleration
+from components.kernel_cache import kernel
 from components.newmark import correct, predict
 from components.structure.panel_step import (MAX_SLACK_ITERATIONS, NOT_POSITIVE_DEFINITE,
                                              SETTLED, UNSETTLED, map_weights, step_end,
@@ -24,7 +24,7 @@ from components.structure.woodbury import step_base
 ATTITUDE_SINGULAR, ATTITUDE_DIVERGED = 3, 4
 
 
-@njit(cache=True)
+@kernel
 def coupled_panel_step(data: StepData, comps, d, v, a, h, load, base, members, r_cap, f_cap,
                        size, theta_p, rate_p, inertia, orbit_rate, theta_ddot, external):
     """One Newmark step of ``h`` [s] of the panel and attitude rows together.
@@ -69,7 +69,7 @@ def coupled_panel_step(data: StepData, comps, d, v, a, h, load, base, members, r
     return d, v, a, base, members, r_cap, f_cap, size, a_theta, torque, UNSETTLED
 
 
-@njit(cache=True)
+@kernel
 def coupled_steps(data: StepData, outputs_data: StepData, comps, dt, substeps,
                   d, v, a, base, members, r_cap, f_cap, size, theta, inertia, orbit_rate,
                   delta_T, external, extra_load, energies, out_flat, out_theta, out_torque, out_unsettled,

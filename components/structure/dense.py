@@ -16,10 +16,11 @@ faster monolithic solve) and gave bitwise equal runs from a fresh and a warm cac
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from components.kernel_cache import kernel
 
 
-@njit(cache=True)
+@kernel
 def forward_substitution(r: np.ndarray, b: np.ndarray) -> np.ndarray:
     """R⁻ᵀ b, R the leading b.size × b.size block of the upper triangular ``r``."""
     x = b.copy()
@@ -32,7 +33,7 @@ def forward_substitution(r: np.ndarray, b: np.ndarray) -> np.ndarray:
     return x
 
 
-@njit(cache=True)
+@kernel
 def back_substitution(r: np.ndarray, b: np.ndarray) -> np.ndarray:
     """R⁻¹ b, R the leading block of ``r`` as in ``forward_substitution``."""
     x = b.copy()
@@ -45,7 +46,7 @@ def back_substitution(r: np.ndarray, b: np.ndarray) -> np.ndarray:
     return x
 
 
-@njit(cache=True)
+@kernel
 def weighted_rows(rows: np.ndarray, members: np.ndarray, coef: np.ndarray) -> np.ndarray:
     """Σ_i coef_i rows[members_i]."""
     out = np.zeros(rows.shape[1])
@@ -56,7 +57,7 @@ def weighted_rows(rows: np.ndarray, members: np.ndarray, coef: np.ndarray) -> np
     return out
 
 
-@njit(cache=True)
+@kernel
 def minus_weighted_rows(x: np.ndarray, rows: np.ndarray, coef: np.ndarray) -> np.ndarray:
     """x − Σ_c coef_c rows[c] (a new array; a zero weight leaves x exactly as it is)."""
     out = x.copy()
@@ -68,7 +69,7 @@ def minus_weighted_rows(x: np.ndarray, rows: np.ndarray, coef: np.ndarray) -> np
     return out
 
 
-@njit(cache=True)
+@kernel
 def rows_dot(rows: np.ndarray, x: np.ndarray) -> np.ndarray:
     """rows @ x for a few long rows (3, N)."""
     out = np.zeros(rows.shape[0])
@@ -80,7 +81,7 @@ def rows_dot(rows: np.ndarray, x: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(cache=True)
+@kernel
 def gram(f: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(Fᵀ F, Fᵀ b) of F, the leading b.size rows of ``f`` (k, w)."""
     width = f.shape[1]

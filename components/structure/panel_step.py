@@ -22,8 +22,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
+from components.kernel_cache import kernel
 from components.newmark import BETA, GAMMA, correct, predict
 from components.structure.dense import (back_substitution, forward_substitution, gram,
                                         minus_weighted_rows, rows_dot, weighted_rows)
@@ -68,7 +68,7 @@ class TautMap(NamedTuple):
     t_matrix: np.ndarray  # (3, 3) ∂τ/∂θ̈ [kg m²]
 
 
-@njit(cache=True)
+@kernel
 def step_start(data: StepData, comp: Compliance, d, v, a, h, load, theta_p, rate_p
                ) -> StepStart:
     """The predictors of a step of ``h`` [s] from (d, v, a), and P₀⁻¹ of its right-hand side
@@ -91,7 +91,7 @@ def step_start(data: StepData, comp: Compliance, d, v, a, h, load, theta_p, rate
                      rows_dot(data.torque_rows, y), d_p[dofs])
 
 
-@njit(cache=True)
+@kernel
 def taut_affine_map(data: StepData, comp: Compliance, start: StepStart, members, r_cap,
                     f_cap, size, taut) -> tuple[TautMap, bool]:
     """The capacitance of the taut set ``taut`` updated from the given one, and the step's
@@ -128,7 +128,7 @@ def taut_affine_map(data: StepData, comp: Compliance, start: StepStart, members,
     return TautMap(members, r_cap, f_cap, size, q, f0, s_x, s_c, tau0, t_matrix), ok
 
 
-@njit(cache=True)
+@kernel
 def map_weights(taut_map: TautMap, theta_ddot) -> np.ndarray:
     """λ = (s_x − s_c·θ̈, θ̈): the weights of P₀⁻¹ [u_S; X] in δ̈ at the acceleration θ̈."""
     lam = np.empty(4)
@@ -137,7 +137,7 @@ def map_weights(taut_map: TautMap, theta_ddot) -> np.ndarray:
     return lam
 
 
-@njit(cache=True)
+@kernel
 def taut_response(comp: Compliance, start: StepStart, taut_map: TautMap, lam, h):
     """(coef, δ̈ at the tether DOFs, the taut set of w at the end) of the map's weights λ:
     the end-of-step w decides the taut set; the full δ̈ waits until it has settled."""
@@ -153,7 +153,7 @@ def taut_response(comp: Compliance, start: StepStart, taut_map: TautMap, lam, h)
     return coef, acc_w, is_taut(start.w_p + BETA * h * h * acc_w)
 
 
-@njit(cache=True)
+@kernel
 def step_end(data: StepData, comp: Compliance, start: StepStart, taut_map: TautMap, lam,
              coef, acc_w, h):
     """(d, v, δ̈) at the end of the step from the settled taut set's solution."""
@@ -164,7 +164,7 @@ def step_end(data: StepData, comp: Compliance, start: StepStart, taut_map: TautM
     return d1, v1, acc
 
 
-@njit(cache=True)
+@kernel
 def attitude_correction(taut_map: TautMap, response, previewed) -> np.ndarray:
     """Δ [rad/s²]: the change of the attitude's end acceleration from its preview under this
     taut set's torque, when the attitude answers a torque linearly, θ̈ = θ̈* + S (τ − τ*):
@@ -176,7 +176,7 @@ def attitude_correction(taut_map: TautMap, response, previewed) -> np.ndarray:
                            response @ (taut_map.tau0 - previewed))
 
 
-@njit(cache=True)
+@kernel
 def panel_step(data: StepData, comps, d, v, a, h, load, base, members, r_cap, f_cap, size,
                response, previewed):
     """One Newmark step of ``h`` [s] under the end-of-step ``load`` [N] (the attitude terms
@@ -217,7 +217,7 @@ def panel_step(data: StepData, comps, d, v, a, h, load, base, members, r_cap, f_
     return d, v, a, base, members, r_cap, f_cap, size, delta, UNSETTLED
 
 
-@njit(cache=True)
+@kernel
 def panel_step_outputs(data: StepData, comps, d, v, a, h, weights, extra_load, base, members,
                        r_cap, f_cap, size, response, previewed):
     """``panel_step`` under the load of the end-of-step ``load_weights`` plus ``extra_load``

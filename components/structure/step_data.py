@@ -12,9 +12,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from components.banded import symmetric_band_matvec_pair, symmetric_band_quadratic_pair
+from components.kernel_cache import kernel
 from components.structure.tethers import is_taut, tether_tension, vertical_force
 
 # the scalars at the head of ``panel_outputs``, in order; w and tension per tether follow
@@ -55,14 +55,14 @@ class StepData(NamedTuple):
     load_rows: np.ndarray
 
 
-@njit(cache=True)
+@kernel
 def internal_force(data: StepData, taut: np.ndarray, d: np.ndarray, v: np.ndarray
                    ) -> np.ndarray:
     """C(taut) v + K(taut) d [N, N m]; slack tethers add neither stiffness nor damping."""
     return add_tether_forces(data, taut, d, v, panel_force(data, d, v))
 
 
-@njit(cache=True)
+@kernel
 def panel_force(data: StepData, d: np.ndarray, v: np.ndarray) -> np.ndarray:
     """β_R K_p v + K_free d: the forces without tethers."""
     force = np.empty(d.size)
@@ -72,7 +72,7 @@ def panel_force(data: StepData, d: np.ndarray, v: np.ndarray) -> np.ndarray:
     return force
 
 
-@njit(cache=True)
+@kernel
 def add_tether_forces(data: StepData, taut, d, v, force) -> np.ndarray:
     """``force`` plus the taut tethers' k (β_R v + d) at their DOFs (a copy)."""
     force = force.copy()
@@ -83,7 +83,7 @@ def add_tether_forces(data: StepData, taut, d, v, force) -> np.ndarray:
     return force
 
 
-@njit(cache=True)
+@kernel
 def panel_energy(data: StepData, d, v, theta, theta_dot, load) -> float:
     """The δ part of ½ ẋᵀMẋ + ½ xᵀKx − fᵀx [J]: ½ δ̇ᵀM̃δ̇ + θ̇ᵀM_θδ δ̇ + ½ δᵀK_δδ δ
     + θᵀK_θδ δ − f_δᵀ δ; slack tethers store nothing (K_δδ of the current taut set)."""
@@ -99,7 +99,7 @@ def panel_energy(data: StepData, d, v, theta, theta_dot, load) -> float:
             + np.dot(theta, data.stiff_coupling @ d) - np.dot(load, d))
 
 
-@njit(cache=True)
+@kernel
 def panel_outputs(data: StepData, d, v, a, theta, theta_dot, load) -> np.ndarray:
     """The Structure's outputs of a state, flat (``OUTPUT_SCALARS``): torque (3) [N m], max
     tension [N], slack count, total vertical tether force [N], energy [J], relative angular
@@ -124,7 +124,7 @@ def load_weights(delta_T: float, theta, theta_dot, theta_ddot) -> np.ndarray:
     return np.array((1.0, delta_T, *theta_ddot, *theta_dot, *theta), dtype=np.float64)
 
 
-@njit(cache=True)
+@kernel
 def external_load(data: StepData, weights: np.ndarray) -> np.ndarray:
     """f_δ(δT) − M_δθ θ̈ − G_δθ θ̇ − K_δθ θ [N, N m] of the ``load_weights``."""
     rows = data.load_rows
@@ -137,14 +137,14 @@ def external_load(data: StepData, weights: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(cache=True)
+@kernel
 def coupling_torque(data: StepData, d, v, a):
     """−(M_θδ δ̈ + G_θδ δ̇ + K_θδ δ) [N m] of a panel state (d, v, a), or of (N, k) columns
     of states."""
     return -(data.mass_coupling @ a + data.gyro_coupling @ v + data.stiff_coupling @ d)
 
 
-@njit(cache=True)
+@kernel
 def energy_increments(data: StepData, d0, v0, d1, v1, delta_T0: float, delta_T1: float):
     """(dissipated [J], load work [J]) over one Newmark step from (d0, v0) to (d1, v1) with
     δT going from ``delta_T0`` to ``delta_T1`` [K]: the terms of average acceleration's exact

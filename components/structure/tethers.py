@@ -10,26 +10,26 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from components.kernel_cache import kernel
 from components.structure.params import StructureParams
 
 
-@njit(cache=True)
+@kernel
 def is_taut(w):
     """Taut iff the elongation −w l_v / l is positive, i.e. w < 0 [m] (compiled: the time
     step resolves the taut set with it)."""
     return w < 0.0
 
 
-@njit(cache=True)
+@kernel
 def vertical_force(w, stiffness):
     """Vertical pull k (−w) toward the bus [N] of tethers of vertical stiffness k [N/m];
     zero when slack."""
     return np.where(is_taut(w), -stiffness * w, 0.0)
 
 
-@njit(cache=True)
+@kernel
 def tether_tension(w, stiffness, natural_length, vertical_length: float):
     """Tension along the tether, k (−w) l / l_v = E A elongation / l [N]; zero when slack."""
     return vertical_force(w, stiffness) * natural_length / vertical_length

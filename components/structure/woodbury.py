@@ -18,9 +18,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from components.banded import cho_solve_banded, cholesky_banded
+from components.kernel_cache import kernel
 from components.structure.step_data import StepData
 
 ROOM = 16              # spare rows and columns of a capacitance's arrays
@@ -44,7 +44,7 @@ class Compliance(NamedTuple):
     border: np.ndarray   # (m, 8) per tether: aux_w (4), z_u, z_y (3): C's right-hand sides
 
 
-@njit(cache=True)
+@kernel
 def solve_factored(data: StepData, u: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """P⁻¹ of the rows of ``rhs`` (k, N), P the factored sparse part, in the DOF order."""
     k, n = rhs.shape
@@ -58,7 +58,7 @@ def solve_factored(data: StepData, u: np.ndarray, rhs: np.ndarray) -> np.ndarray
     return out
 
 
-@njit(cache=True)
+@kernel
 def refactor(data: StepData, removed: np.ndarray) -> tuple[np.ndarray, bool]:
     """A fresh factor of S's sparse part with the tethers ``removed`` (slack) taken out of
     the diagonal, and whether it is positive definite."""
@@ -69,7 +69,7 @@ def refactor(data: StepData, removed: np.ndarray) -> tuple[np.ndarray, bool]:
     return cholesky_banded(rows)
 
 
-@njit(cache=True)
+@kernel
 def compliance(data: StepData, slack: bool) -> tuple[Compliance, bool]:
     """The ``Compliance`` of the step matrix with every tether ``slack`` (or every one taut),
     and whether that P₀ is positive definite."""
@@ -99,7 +99,7 @@ def compliance(data: StepData, slack: bool) -> tuple[Compliance, bool]:
                       border), ok
 
 
-@njit(cache=True)
+@kernel
 def capacitance(data: StepData, comp: Compliance, members: np.ndarray, r: np.ndarray,
                 f: np.ndarray, size: int, wanted: np.ndarray):
     """(members, R, F, size, ok): the capacitance C = K_M⁻¹ + σ W[M, M] = RᵀR of the tethers
@@ -187,7 +187,7 @@ def capacitance(data: StepData, comp: Compliance, members: np.ndarray, r: np.nda
     return members, r, f, size, True
 
 
-@njit(cache=True)
+@kernel
 def step_base(comps, base, members, r_cap, f_cap, size):
     """(base, members, R, F, size) a step starts from: the last step's base and capacitance,
     copied (a step never writes its start's arrays), or the other base afresh when more than

@@ -1,0 +1,71 @@
+"""What a compiled kernel's code can depend on: the sources of its module and of every module of
+the package that module imports, transitively (``sources``, read with ``ast``: a kernel can
+only call what its module's imports reach), and their SHA-256 (``digest``), a part of the
+kernel's key in ``components.kernel_cache``. numba itself checks only the kernel's own file,
+so a caller kept its callee's old code after the callee's file changed; here an edit changes
+the key of every kernel that can see it, and of no other. The kernel cache's own modules
+(``KEEPERS``) keep compiled code and do not make it: their format is a part of the key of
+their own (``kernel_cache.FORMAT``). Standard library only.
+"""
+from __future__ import annotations
+
+import ast
+import hashlib
+import importlib.util
+import sys
+from pathlib import Path
+
+_PACKAGE = __name__.rpartition(".")[0]
+KEEPERS = tuple(f"{_PACKAGE}.kernel_{m}" for m in ("cache", "files", "sources"))
+_digests: dict[str, str] = {}
+
+
+def _module_file(name: str) -> Path | None:
+    module = sys.modules.get(name)
+    origin = getattr(module, "__file__", None)
+    if origin is None:
+        try:
+            spec = importlib.util.find_spec(name)
+        except (ImportError, ValueError):
+            return None
+        origin = spec.origin if spec else None
+    return Path(origin) if origin and origin.endswith(".py") else None
+
+
+def _imported(name: str, path: Path) -> set[str]:
+    """The module names ``path`` (module ``name``) imports, and the names it imports from
+    them (a name that is a submodule is a module too)."""
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_bytes())):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = importlib.util.resolve_name("." * node.level + (node.module or ""), package)
+            found.add(base)
+            found.update(f"{base}.{alias.name}" for alias in node.names)
+    return found
+
+
+def sources(module: str) -> dict[str, Path]:
+    """{name: source file} of ``module`` and of every module of its top-level package it
+    imports, transitively, but the kernel cache's own (``KEEPERS``)."""
+    top = module.partition(".")[0]
+    seen, todo = {}, [module]
+    while todo:
+        name = todo.pop()
+        path = None if name in seen or name in KEEPERS else _module_file(name)
+        if path is not None:
+            seen[name] = path
+            todo += [n for n in _imported(name, path) if n.partition(".")[0] == top]
+    return seen
+
+
+def digest(module: str) -> str:
+    """SHA-256 of the ``sources`` of ``module`` (names and contents), once per process."""
+    if module not in _digests:
+        sha = hashlib.sha256()
+        for name, path in sorted(sources(module).items()):
+            sha.update(name.encode() + b"\0" + path.read_bytes() + b"\0")
+        _digests[module] = sha.hexdigest()
+    return _digests[module]

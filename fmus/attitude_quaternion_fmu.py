@@ -3,7 +3,7 @@ sys.modules). Its model identifier is ``AttitudeQuaternion``; a system instantia
 its own slave name (``Attitude``), so it replaces the default Attitude FMU port for port."""
 from fmus.host import prepare
 
-prepare(__file__)   # packages of the build's Python, the cached components (fmus.host)
+prepare(__file__)   # packages of the build's Python, the kernels it carries (fmus.host)
 
 from components.attitude.quaternion import AttitudeQuaternion as AttitudeQuaternionModel
 from fmus.facade import ComponentSlave, offset_wrapper_decref

@@ -4,9 +4,10 @@ The FMU is built by pythonfmu from the script with FMU state (get/set and serial
 enabled, bundling the ``components`` package, the facade and the component's own package
 folders as project files so that it is self-contained; then the archive is finished by
 ``fmus.package`` (model description patched, our linux64 binary compiled in front of
-pythonfmu's, runtime data). An FMU newer than every source file is not rebuilt. Which FMUs
-exist, and from which scripts, is the component registry's to say
-(``orchestrator.run.fmus.build_fmus``, ``ssps fmus build``).
+pythonfmu's, runtime data) and given the kernels its first load compiles (``fmus.kernels``).
+An FMU newer than every source file is not rebuilt. Which FMUs exist, and from which
+scripts, is the component registry's to say (``orchestrator.run.fmus.build_fmus``,
+``ssps fmus build``).
 """
 from __future__ import annotations
 
@@ -19,13 +20,15 @@ from pathlib import Path
 
 from pythonfmu import FmuBuilder
 
+from fmus.kernels import bundle_kernels
 from fmus.package import finish
 
 FMUS_DIR = Path(__file__).resolve().parent
 REPO = FMUS_DIR.parent
 COMPONENTS_DIR = REPO / "components"
 # modules and sources that make the archive (not bundled)
-BUILD_FILES = ("build.py", "model_description.py", "package.py", "native.py", "shim.c")
+BUILD_FILES = ("build.py", "kernels.py", "model_description.py", "package.py", "native.py",
+               "shim.c")
 # facade modules bundled as the package ``fmus`` inside each FMU's resources/
 FACADE_FILES = ("__init__.py", "access.py", "facade.py", "fmu_state.py", "host.py", "phases.py",
                 "state_format.py")
@@ -80,5 +83,6 @@ def build_fmu(name: str, out_dir: Path, script: Path, bundle=(), units=None) -> 
                                           canGetAndSetFMUstate=True,
                                           canSerializeFMUstate=True))
         finish(built, name, ports, units or {})
-        os.replace(built, fmu)            # atomic: only a patched FMU is ever in out_dir
+        bundle_kernels(built)
+        os.replace(built, fmu)            # atomic: only a finished FMU is ever in out_dir
     return fmu

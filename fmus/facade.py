@@ -33,13 +33,17 @@ from __future__ import annotations
 
 import ctypes
 import importlib
+import logging
 import pkgutil
+import sys
+import weakref
 from typing import Any, ClassVar
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
 
 import components
+from components import kernel_cache
 from components.ports import Port, PortedComponent
 from fmus import fmu_state, phases, state_format
 from fmus.access import VARIABLE_TYPES, VariableAccess
@@ -56,6 +60,31 @@ def _import_all_components() -> None:
 
 
 _import_all_components()
+
+
+class _KernelLog(logging.Handler):
+    """The kernel cache's messages (compiling for this CPU, a cached kernel dropped) in the
+    log of the instance whose call they came in: a warning as fmi2Warning, the rest as fmi2OK
+    (seen with debug logging); outside a call, a warning on stderr. Not passed on to the
+    host's own logging (its handlers would print each kernel compiled)."""
+
+    def __init__(self):
+        super().__init__(logging.INFO)
+        self.slave = lambda: None
+
+    def emit(self, record: logging.LogRecord) -> None:
+        slave, message = self.slave(), record.getMessage()
+        if slave is not None:
+            slave.log(f"{slave.instance_name}: {message}", Fmi2Status.warning
+                      if record.levelno >= logging.WARNING else Fmi2Status.ok)
+        elif record.levelno >= logging.WARNING:
+            print(f"ssps-cosim: {message}", file=sys.stderr, flush=True)
+
+
+_KERNEL_LOG = _KernelLog()
+kernel_cache.log.addHandler(_KERNEL_LOG)
+kernel_cache.log.setLevel(logging.INFO)
+kernel_cache.log.propagate = False
 
 
 def offset_wrapper_decref(namespace: dict) -> None:
@@ -147,6 +176,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
         fresh = self._fresh
         if fresh is None or self.model is None:
             return
+        _KERNEL_LOG.slave = weakref.ref(self)
         missing = [n for n in names if n not in fresh]
         if missing:
             try:
@@ -191,6 +221,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
                       and self._built_from[2] == self.start_time)
         self._built_from = self._build_key()
         self._parameters_rejected = True
+        _KERNEL_LOG.slave = weakref.ref(self)
         try:
             # only the inputs changed: initialise the same component again (it keeps what
             # does not depend on them, e.g. the Structure's equilibrium when only θ̈ changed)
@@ -257,6 +288,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
     def do_step(self, current_time: float, step_size: float) -> bool:
         """Advance the component from ``current_time`` by ``step_size`` [s]; False on failure
         (logged: the binary returns fmi2Error)."""
+        _KERNEL_LOG.slave = weakref.ref(self)
         try:
             phases.check("fmi2DoStep", self.phase)
             phases.check_step(current_time, step_size, self.start_time)

@@ -6,13 +6,12 @@ pythonfmu's zip is rewritten once (``finish``):
 - ``binaries/linux64/<id>.so`` becomes ``<id>_pythonfmu.so`` and our compiled layer
   (``fmus.native``) takes its name; the win64 binary stays pythonfmu's;
 - ``resources/runtime.json`` (read by ``fmus.host`` when the FMU loads): the build Python's
-  version and site-packages and the SHA-256 of the bundled ``components`` package; and, for a
-  person checking a machine, the Python our binary starts in a host without one
+  version and site-packages and the CPU its compiled kernels are for (``fmus.kernels``); and,
+  for a person checking a machine, the Python our binary starts in a host without one
   (``fmus.native.BuildPython``, pinned in the binary).
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import site
 import tempfile
@@ -20,28 +19,21 @@ import zipfile
 from pathlib import Path
 
 from components.ports import Port
-from fmus.host import PACKAGE, RUNTIME_FILE
+from fmus.host import RUNTIME_FILE
 from fmus.model_description import MODEL_DESCRIPTION, patched
 from fmus.native import BuildPython, compile_shim, real_binary_name
 
 LINUX = "binaries/linux64"
 
 
-def package_hash(entries: dict[str, bytes]) -> str:
-    """SHA-256 of the bundled package's files (their paths and contents) among ``entries``."""
-    digest = hashlib.sha256()
-    prefix = f"resources/{PACKAGE}/"
-    for name in sorted(n for n in entries if n.startswith(prefix) and not n.endswith("/")):
-        digest.update(name[len(prefix):].encode() + b"\0" + entries[name] + b"\0")
-    return digest.hexdigest()
+def runtime_json() -> bytes:
+    """``resources/runtime.json`` of an FMU built by this Python on this machine."""
+    from numba.core.registry import cpu_target
 
-
-def runtime_json(entries: dict[str, bytes]) -> bytes:
-    """``resources/runtime.json`` of an FMU whose other members are ``entries``."""
     python = BuildPython.running()
     return json.dumps({"python_version": python.version,
                        "site_packages": site.getsitepackages(),
-                       "package_hash": package_hash(entries),
+                       "kernel_cpu": cpu_target.target_context.codegen().magic_tuple()[1],
                        "python_executable": python.executable,
                        "python_stdlib": python.stdlib,
                        "libpython": python.libpython}, indent=1).encode()
@@ -58,7 +50,7 @@ def finish(fmu: Path, model_identifier: str, ports: tuple[Port, ...],
     entries[f"{LINUX}/{real_binary_name(model_identifier)}"] = entries.pop(ours)
     with tempfile.TemporaryDirectory(prefix="ssps_shim_") as folder:
         entries[ours] = compile_shim(model_identifier, Path(folder) / "shim.so").read_bytes()
-    entries[f"resources/{RUNTIME_FILE}"] = runtime_json(entries)
+    entries[f"resources/{RUNTIME_FILE}"] = runtime_json()
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as archive:
         for name, data in entries.items():
             archive.writestr(name, data)

@@ -1,7 +1,7 @@
 """FMU script of the Thermal component (unique module name: pythonfmu FMUs share sys.modules)."""
 from fmus.host import prepare
 
-prepare(__file__)   # packages of the build's Python, the cached components (fmus.host)
+prepare(__file__)   # packages of the build's Python, the kernels it carries (fmus.host)
 
 from components.thermal.model import Thermal as ThermalModel  # noqa: E402
 from fmus.facade import ComponentSlave, offset_wrapper_decref  # noqa: E402

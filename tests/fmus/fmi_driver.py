@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import weakref
 from ctypes import byref
+from pathlib import Path
 
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import calloc, free
@@ -18,6 +19,18 @@ from fmpy.fmi2 import (
 from fmpy.logging import addLoggerProxy
 
 _DRIVERS: "weakref.WeakValueDictionary[str, Driver]" = weakref.WeakValueDictionary()
+REPO = Path(__file__).resolve().parents[2]
+# the start of a script run with ``python -I -c`` as a Python host without this project: the
+# venv lives inside the repository and holds an editable install of the project, so keep its
+# site-packages (numpy, scipy, fmpy) but drop the repository itself and the editable finder
+FOREIGN_HOST = f"""
+import importlib.util, os, sys
+repo, venv = {str(REPO)!r}, os.path.join({str(REPO)!r}, '.venv')
+sys.path[:] = [p for p in sys.path
+               if p and (not p.startswith(repo) or p.startswith(venv + os.sep))]
+sys.meta_path[:] = [f for f in sys.meta_path if '__editable__' not in str(f)]
+assert importlib.util.find_spec('components') is None, 'the project is importable'
+"""
 
 
 class Driver:

@@ -8,8 +8,8 @@ fmi2Error, NaN and empty strings, never a crash.
 The C host runs instantiate → setup → initialisation → 100 steps → getReal → terminate →
 free. Both hosts run the same Python code on the same inputs in the same order, so the only
 room for a difference is the libm/BLAS the embedded interpreter loads; 1e-12 relative (to
-each output's largest magnitude over the run) leaves that room and nothing more. The first
-C-host load of the Structure in a fresh user cache compiles its kernels (about a minute).
+each output's largest magnitude over the run) leaves that room and nothing more. The FMUs
+carry their kernels compiled for this machine's CPU: no load compiles (docs/compilation.md).
 """
 import json
 import shutil

@@ -36,17 +36,22 @@ def test_the_step_kernels_are_compiled_without_fastmath():
 
 @pytest.mark.slow
 def test_a_compiling_run_and_a_cached_run_are_the_same_bits(tmp_path):
-    """fig19b through the FMUs (strong coupling) for 1.5 orbits, twice, with a numba cache
-    and an FMU cache that start empty: the first run compiles every kernel (about a minute),
-    the second loads them. The time series must be equal byte for byte: there is no tolerance
-    because the same source and inputs must round the same way."""
-    env = os.environ | {"NUMBA_CACHE_DIR": str(tmp_path / "numba"),
-                        "XDG_CACHE_HOME": str(tmp_path / "xdg"), "OPENBLAS_NUM_THREADS": "1"}
+    """fig19b through the FMUs (strong coupling) for 1.5 orbits, twice, with FMUs built for
+    the test and a user cache that starts empty: the first run compiles every kernel in its
+    own process (``SSPS_KERNEL_CACHE=off``: nothing read from the FMUs or the cache, about a
+    minute), the second loads them from the FMUs (components/kernel_cache.py). The time
+    series must be equal byte for byte: there is no tolerance because the same source and
+    inputs must round the same way."""
+    env = os.environ | {"XDG_CACHE_HOME": str(tmp_path / "xdg"), "OPENBLAS_NUM_THREADS": "1"}
     series = []
-    for run in ("compiling", "cached"):
+    for run, switch in (("compiling", {"SSPS_KERNEL_CACHE": "off"}), ("cached", {})):
         out = tmp_path / run
-        subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(FIG19B),
-                        "--set", "simulation.orbits=1.5", "--out", str(out)],
-                       cwd=REPO, env=env, check=True, capture_output=True, timeout=900)
+        done = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(FIG19B),
+                               "--set", "simulation.orbits=1.5", "--set",
+                               f"simulation.fmu_dir={str(tmp_path / 'fmus')!r}",
+                               "--out", str(out)],
+                              cwd=REPO, env=env | switch, check=True, capture_output=True,
+                              text=True, timeout=1800)
         series.append((out / "timeseries.csv").read_bytes())
+        assert ("compiling" in done.stderr) == (run == "compiling"), done.stderr[-2000:]
     assert series[0] == series[1]

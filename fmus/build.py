@@ -8,9 +8,15 @@ pythonfmu's, runtime data) and given the kernels its first load compiles (``fmus
 An FMU newer than every source file is not rebuilt. Which FMUs exist, and from which
 scripts, is the component registry's to say (``orchestrator.run.fmus.build_fmus``,
 ``ssps fmus build``).
+
+One build at a time per output folder (an ``flock`` on ``.build.lock`` there, which the kernel
+releases however a build ends): under it, a staging folder of a build that was killed is
+removed; every temporary file of a build (pythonfmu's too) is inside its staging folder.
 """
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import importlib.util
 import os
 import shutil
@@ -49,6 +55,30 @@ def is_up_to_date(fmu: Path, sources: list[Path]) -> bool:
     return fmu.exists() and fmu.stat().st_mtime > max(s.stat().st_mtime for s in sources)
 
 
+STAGE_PREFIX = ".ssps_fmu_"
+LOCK = ".build.lock"
+
+
+@contextlib.contextmanager
+def _building_in(out_dir: Path):
+    """Hold ``out_dir``'s build lock, with the staging folders of killed builds removed."""
+    with open(out_dir / LOCK, "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        for stale in out_dir.glob(f"{STAGE_PREFIX}*"):
+            shutil.rmtree(stale, ignore_errors=True)
+        yield
+
+
+@contextlib.contextmanager
+def _temporary_files_in(folder: str):
+    """``tempfile``'s default folder set to ``folder`` (pythonfmu's builder makes its own)."""
+    default, tempfile.tempdir = tempfile.tempdir, folder
+    try:
+        yield
+    finally:
+        tempfile.tempdir = default
+
+
 def _model_class(name: str, script: Path):
     """The class ``name`` of the FMU script, imported from its file (the port table it
     exposes)."""
@@ -70,18 +100,23 @@ def build_fmu(name: str, out_dir: Path, script: Path, bundle=(), units=None) -> 
     script, bundle, out_dir = Path(script), tuple(Path(b) for b in bundle), Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     fmu = out_dir / f"{name}.fmu"
-    if is_up_to_date(fmu, sources_of(script, bundle)):
+    sources = sources_of(script, bundle)
+    if is_up_to_date(fmu, sources):
         return fmu
     ports = _model_class(name, script).component.PORTS
-    with tempfile.TemporaryDirectory(prefix=".ssps_fmu_", dir=out_dir) as stage:
+    with _building_in(out_dir), tempfile.TemporaryDirectory(prefix=STAGE_PREFIX,
+                                                            dir=out_dir) as stage:
+        if is_up_to_date(fmu, sources):              # built by the build we waited for
+            return fmu
         package = Path(stage) / "fmus"
         package.mkdir()
         for f in FACADE_FILES:
             shutil.copy2(FMUS_DIR / f, package)
-        built = Path(FmuBuilder.build_FMU(script, dest=stage,
-                                          project_files=[COMPONENTS_DIR, package, *bundle],
-                                          canGetAndSetFMUstate=True,
-                                          canSerializeFMUstate=True))
+        with _temporary_files_in(stage):
+            built = Path(FmuBuilder.build_FMU(script, dest=stage,
+                                              project_files=[COMPONENTS_DIR, package, *bundle],
+                                              canGetAndSetFMUstate=True,
+                                              canSerializeFMUstate=True))
         finish(built, name, ports, units or {})
         bundle_kernels(built)
         os.replace(built, fmu)            # atomic: only a finished FMU is ever in out_dir

@@ -48,7 +48,7 @@ def finish(fmu: Path, model_identifier: str, ports: tuple[Port, ...],
     entries[MODEL_DESCRIPTION] = patched(entries[MODEL_DESCRIPTION], ports, units)
     ours = f"{LINUX}/{model_identifier}.so"
     entries[f"{LINUX}/{real_binary_name(model_identifier)}"] = entries.pop(ours)
-    with tempfile.TemporaryDirectory(prefix="ssps_shim_") as folder:
+    with tempfile.TemporaryDirectory(prefix="ssps_shim_", dir=fmu.parent) as folder:
         entries[ours] = compile_shim(model_identifier, Path(folder) / "shim.so").read_bytes()
     entries[f"resources/{RUNTIME_FILE}"] = runtime_json()
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as archive:

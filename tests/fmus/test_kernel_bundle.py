@@ -6,8 +6,11 @@ from __future__ import annotations
 import json
 import os
 import pickle
+import shutil
+import signal
 import subprocess
 import sys
+import time
 import zipfile
 from pathlib import Path
 
@@ -167,3 +170,27 @@ def test_another_cpu_compiles_once_and_says_so(fmu_paths, tmp_path):
     assert "ssps-cosim: compiled components.attitude.dynamics.step_response in" in first.stderr
     second = load(fmu_paths["Attitude"], cache, tmp_path / "work", **other)
     assert "compiling" not in second.stdout + second.stderr
+
+
+def test_a_killed_build_leaves_nothing_behind(tmp_path):
+    """``ssps fmus build`` killed with -9 while it loads a built FMU to record its kernels:
+    the next build into that folder removes the staging folder, and no build writes a
+    temporary file outside it (pythonfmu's own included)."""
+    out, temporary = tmp_path / "dist", tmp_path / "tmp"
+    temporary.mkdir()
+    env = {**os.environ, "TMPDIR": str(temporary)}
+    build = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "fmus", "build",
+                              "--out", str(out)], cwd=REPO, env=env,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 600
+    while not list(out.glob(".ssps_fmu_*/.kernels_*")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    build.send_signal(signal.SIGKILL)
+    build.wait()
+    assert list(out.glob(".ssps_fmu_*")), "killed while staging"
+    subprocess.run([sys.executable, "-m", "orchestrator.cli", "fmus", "build", "--out",
+                    str(out)], cwd=REPO, env=env, check=True, capture_output=True,
+                   timeout=900)
+    assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == [".build.lock"]
+    assert os.listdir(temporary) == []
+    shutil.rmtree(out)

@@ -4,8 +4,10 @@
  *
  * usage: c_host [-k] BINARY RESOURCE_URI GUID STEP_S STEPS VR=VALUE... -- VR...
  *   sets the Real VR=VALUE pairs in initialization mode, then after every step prints the
- *   Real outputs VR... as one line of %.17g numbers. Exit 0 when every call returned fmi2OK,
- *   else 1 naming the call. FMU log messages go to stderr.
+ *   Real outputs VR... as one line of %.17g numbers. Exit 0 when every call returned fmi2OK;
+ *   a call that returned fmi2Warning is named on stderr and the run goes on (exit 3 at the
+ *   end, as a tool that reports warnings); any worse status exits 1 naming the call. FMU log
+ *   messages go to stderr.
  *   -k: keep going, as a host that ignores statuses (Ecos 0.7.2 ignores even a NULL from
  *   fmi2Instantiate): every call is made whatever the last returned, and after each step the
  *   same VR... are read with fmi2GetString too and printed as a line "strings: s|s|...".
@@ -42,10 +44,17 @@ static void* bind(const char* name)
     return f;
 }
 
-static int keep_going, failed;
+static int keep_going, failed, warned;
 
 #define CHECK(call)                                                                           \
-    if ((call) != fmi2OK) {                                                                   \
+    switch (call) {                                                                           \
+    case fmi2OK:                                                                              \
+        break;                                                                                \
+    case fmi2Warning:                                                                         \
+        warned = 1;                                                                           \
+        fprintf(stderr, "c_host: %s returned fmi2Warning\n", #call);                         \
+        break;                                                                                \
+    default:                                                                                  \
         fprintf(stderr, "c_host: %s did not return fmi2OK\n", #call);                        \
         failed = 1;                                                                           \
         if (!keep_going)                                                                      \
@@ -120,5 +129,5 @@ int main(int argc, char** argv)
     }
     CHECK(terminate(c));
     free_instance(c);
-    return failed;
+    return failed ? 1 : warned ? 3 : 0;
 }

@@ -47,18 +47,25 @@ def _imported(name: str, path: Path) -> set[str]:
     return found
 
 
-def sources(module: str) -> dict[str, Path]:
-    """{name: source file} of ``module`` and of every module of its top-level package it
-    imports, transitively, but the kernel cache's own (``KEEPERS``)."""
-    top = module.partition(".")[0]
+def sources(module: str, packages: tuple[str, ...] = ()) -> dict[str, Path]:
+    """{name: source file} of ``module`` and of every module of its top-level package (and
+    of ``packages``) it imports, transitively, but the kernel cache's own (``KEEPERS``)."""
+    tops = {module.partition(".")[0], *packages}
     seen, todo = {}, [module]
     while todo:
         name = todo.pop()
         path = None if name in seen or name in KEEPERS else _module_file(name)
         if path is not None:
             seen[name] = path
-            todo += [n for n in _imported(name, path) if n.partition(".")[0] == top]
+            todo += [n for n in _imported(name, path) if n.partition(".")[0] in tops]
     return seen
+
+
+def uses_kernels(module: str) -> bool:
+    """Whether ``module`` or a module it imports, transitively, of its own package or of
+    ours, defines kernels (imports the kernel cache)."""
+    return any(KEEPERS[0] in _imported(name, path)
+               for name, path in sources(module, (_PACKAGE,)).items())
 
 
 def digest(module: str) -> str:

@@ -103,7 +103,7 @@ def build_fmu(name: str, out_dir: Path, script: Path, bundle=(), units=None) -> 
     sources = sources_of(script, bundle)
     if is_up_to_date(fmu, sources):
         return fmu
-    ports = _model_class(name, script).component.PORTS
+    component = _model_class(name, script).component
     with _building_in(out_dir), tempfile.TemporaryDirectory(prefix=STAGE_PREFIX,
                                                             dir=out_dir) as stage:
         if is_up_to_date(fmu, sources):              # built by the build we waited for
@@ -117,7 +117,7 @@ def build_fmu(name: str, out_dir: Path, script: Path, bundle=(), units=None) -> 
                                               project_files=[COMPONENTS_DIR, package, *bundle],
                                               canGetAndSetFMUstate=True,
                                               canSerializeFMUstate=True))
-        finish(built, name, ports, units or {})
-        bundle_kernels(built)
+        finish(built, name, component.PORTS, units or {})
+        bundle_kernels(built, component)
         os.replace(built, fmu)            # atomic: only a finished FMU is ever in out_dir
     return fmu

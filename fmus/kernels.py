@@ -1,13 +1,14 @@
-"""The compiled kernels an FMU carries: ``bundle_kernels(fmu)``.
+"""The compiled kernels an FMU carries: ``bundle_kernels(fmu, component)``.
 
-The built FMU is loaded once in a new Python process, as a host would load it (fmpy's
-``FMU2Slave``: instantiate, initialise with its start values, two steps of the default
-experiment's step, every output read), while ``components.kernel_cache.record`` writes each
-numba kernel the load uses into a folder, loaded from the machine's store or compiled there
-(the first build on a machine compiles them, a minute or more, and says so on stderr). The
-kernels are then added to the archive as ``resources/kernels/``: on any machine with the
-build machine's CPU the first load of the FMU compiles nothing (docs/compilation.md).
-A load that fails is a failed build, with the process's messages.
+The built FMU of a component whose code reaches a kernel (``kernel_sources.uses_kernels``)
+is loaded once in a new Python process, as a host would load it (fmpy's ``FMU2Slave``:
+instantiate, initialise with its start values, two steps of the default experiment's step,
+every output read), while ``components.kernel_cache.record`` writes each numba kernel the
+load uses into a folder, loaded from the machine's store or compiled there (the first build
+on a machine compiles them, a minute or more, and says so on stderr). The kernels are then
+added to the archive as ``resources/kernels/``: on any machine with the build machine's CPU
+the first load of the FMU compiles nothing (docs/compilation.md). A load that fails is a
+failed build, with the process's messages.
 
     python -m fmus.kernels FMU FOLDER     # the load itself, recording into FOLDER
 """
@@ -26,6 +27,7 @@ import zipfile
 from pathlib import Path
 
 from components.kernel_files import SUFFIX
+from components.kernel_sources import uses_kernels
 from fmus.host import KERNELS
 
 REPO = Path(__file__).resolve().parents[1]
@@ -43,9 +45,12 @@ def _die_with_parent() -> None:
     ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)
 
 
-def bundle_kernels(fmu: Path) -> int:
-    """Add the kernels a first load of ``fmu`` uses to it as ``resources/kernels/``; their
-    number. The load's messages (compiling, ...) are shown on stderr as they come."""
+def bundle_kernels(fmu: Path, component: type) -> int:
+    """Add the kernels a first load of ``fmu``, the FMU of ``component``, uses to it as
+    ``resources/kernels/``; their number. The load's messages (compiling, ...) are shown on
+    stderr as they come. A component whose code reaches no kernel is not loaded."""
+    if not uses_kernels(component.__module__):
+        return 0
     fmu = Path(fmu).resolve()
     with tempfile.TemporaryDirectory(prefix=".kernels_", dir=fmu.parent) as folder:
         env = {**os.environ, "PYTHONPATH": os.pathsep.join(

@@ -231,3 +231,11 @@ def test_the_project_kernels_are_keyed_by_what_they_import():
             "components.structure.panel_step"} <= set(sources)
     assert not any(n.startswith("components.thermal") or n.startswith("components.kernel_")
                    for n in sources)
+
+
+def test_a_build_loads_only_the_fmus_whose_component_reaches_a_kernel():
+    """fmus/kernels.py skips the recording load of the Environment and the Thermal."""
+    assert kernel_sources.uses_kernels("components.structure.model")
+    assert kernel_sources.uses_kernels("components.attitude.quaternion")
+    assert not kernel_sources.uses_kernels("components.environment.model")
+    assert not kernel_sources.uses_kernels("components.thermal.model")

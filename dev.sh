@@ -41,7 +41,11 @@ install() {
         "$python" -m venv "$VENV"
     fi
     if [[ ! -f $stamp || pyproject.toml -nt $stamp ]]; then
-        "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -e ".$extras"
+        # --no-compile: Python compiles the bytecode of a module when it is first imported;
+        # pip compiling every installed file first (scipy, matplotlib, dask, ...) took 19 of
+        # the install's 43 s of CPU from pip's cache (2026-12-22)
+        "$VENV/bin/python" -m pip install --quiet --no-compile --disable-pip-version-check \
+            -e ".$extras"
         touch "$stamp"
     fi
 }

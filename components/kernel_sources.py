@@ -10,6 +10,7 @@ their own (``kernel_cache.FORMAT``). Standard library only.
 from __future__ import annotations
 
 import ast
+import functools
 import hashlib
 import importlib.util
 import sys
@@ -21,9 +22,14 @@ _digests: dict[str, str] = {}
 
 
 def _module_file(name: str) -> Path | None:
+    """The source file of the module ``name``; None for a name that is no module's (a
+    function imported from a module) or a module without Python source."""
     module = sys.modules.get(name)
     origin = getattr(module, "__file__", None)
-    if origin is None:
+    if module is None:
+        parent = sys.modules.get(name.rpartition(".")[0])
+        if parent is not None and not hasattr(parent, "__path__"):
+            return None                          # ``from module import name``
         try:
             spec = importlib.util.find_spec(name)
         except (ImportError, ValueError):
@@ -32,19 +38,38 @@ def _module_file(name: str) -> Path | None:
     return Path(origin) if origin and origin.endswith(".py") else None
 
 
-def _imported(name: str, path: Path) -> set[str]:
-    """The module names ``path`` (module ``name``) imports, and the names it imports from
-    them (a name that is a submodule is a module too)."""
+def _statements(body: list) -> list:
+    """The module-level statements of ``body``, those under ``if`` and ``try`` included: a
+    kernel reaches only what its module's globals hold."""
+    found = []
+    for node in body:
+        found.append(node)
+        for block in ("body", "orelse", "finalbody", "handlers"):
+            if isinstance(node, (ast.If, ast.Try, ast.ExceptHandler)):
+                found += _statements(getattr(node, block, []))
+    return found
+
+
+def _imported(name: str, path: Path) -> frozenset[str]:
+    """The module names ``path`` (module ``name``) imports at module level, and the names it
+    imports from them (a name that is a submodule is a module too)."""
+    info = path.stat()
+    return _parsed_imports(name, path, info.st_mtime_ns, info.st_size)
+
+
+@functools.lru_cache(maxsize=None)
+def _parsed_imports(name: str, path: Path, mtime_ns: int, size: int) -> frozenset[str]:
+    """``_imported``, once per version of the file (its time stamp and size)."""
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     found = set()
-    for node in ast.walk(ast.parse(path.read_bytes())):
+    for node in _statements(ast.parse(path.read_bytes()).body):
         if isinstance(node, ast.Import):
             found.update(alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom):
             base = importlib.util.resolve_name("." * node.level + (node.module or ""), package)
             found.add(base)
             found.update(f"{base}.{alias.name}" for alias in node.names)
-    return found
+    return frozenset(found)
 
 
 def sources(module: str, packages: tuple[str, ...] = ()) -> dict[str, Path]:

@@ -102,7 +102,7 @@ def _folders() -> list[tuple[Path, bool]]:
                              (Path(os.path.realpath(store())), True)]:
         if not folder.is_dir():
             continue
-        problem = kernel_files.untrusted(folder)
+        problem = kernel_files.untrusted(folder, shared=not is_store)
         if problem:
             _say(logging.WARNING, f"compiled kernels in {folder} are not read: {problem}")
         else:
@@ -222,7 +222,7 @@ class KernelCache(_Cache):
         for folder, is_store in _folders():
             path = folder / name
             try:
-                payload = kernel_files.read(path)
+                payload = kernel_files.read(path, shared=not is_store)
                 if payload is None:
                     continue
                 result = CompileResult._rebuild(target_context, *pickle.loads(payload))

@@ -7,7 +7,8 @@ compile result). A pickle runs code when it is read, so nothing is unpickled bef
 - the file is a regular file (opened without following a link) owned by this user and not
   writable by anybody else, in a folder owned by this user that nobody else can write, under
   folders each owned by this user or root and writable by others only when sticky (``/tmp``):
-  a cache another user could write is never read (``untrusted`` says why);
+  a cache another user could write is never read (``untrusted`` says why); an FMU's kernels
+  may be root's too (``shared``: an FMU installed by root, whose code runs anyway);
 - its payload's SHA-256 is the one in its header, its size within ``MAX_BYTES``: a truncated
   or corrupted file is ``Corrupt`` (the kernel cache drops it and compiles again).
 
@@ -48,22 +49,24 @@ def decode(data: bytes) -> bytes:
     return payload
 
 
-def _mode_problem(path: Path, info: os.stat_result, strict: bool) -> str | None:
-    """Why ``path`` (a folder, or with ``strict`` the file or its own folder) is not safe
-    to read from, or None."""
+def _mode_problem(path: Path, info: os.stat_result, own: bool, sticky: bool) -> str | None:
+    """Why ``path`` is not safe to read from, or None: it must be this user's (``own``) or
+    this user's or root's, and nobody else may write it (but in a sticky folder, with
+    ``sticky``)."""
     ours = info.st_uid == os.geteuid()
-    if strict and not ours:
+    if own and not ours:
         return f"{path} is owned by uid {info.st_uid}, not by this user"
     if not ours and info.st_uid != 0:
         return f"{path} is owned by uid {info.st_uid}, neither this user nor root"
     others_write = info.st_mode & (stat.S_IWGRP | stat.S_IWOTH)
-    if others_write and (strict or not info.st_mode & stat.S_ISVTX):
+    if others_write and not (sticky and info.st_mode & stat.S_ISVTX):
         return f"{path} is writable by other users (mode {stat.filemode(info.st_mode)})"
     return None
 
 
-def untrusted(folder: Path) -> str | None:
-    """Why the kernel files of ``folder`` may not be read, or None when they may. ``folder``
+def untrusted(folder: Path, shared: bool = False) -> str | None:
+    """Why the kernel files of ``folder`` may not be read, or None when they may; ``shared``:
+    root's may be read too (an FMU installed by root, whose code runs anyway). ``folder``
     is a resolved path (``os.path.realpath``): a link on the way is checked where it leads,
     and read from there."""
     folder = Path(folder)
@@ -71,18 +74,20 @@ def untrusted(folder: Path) -> str | None:
         info = os.lstat(folder)
         if not stat.S_ISDIR(info.st_mode):
             return f"{folder} is not a folder"
-        problem = _mode_problem(folder, info, strict=True)
+        problem = _mode_problem(folder, info, own=not shared, sticky=False)
         for parent in folder.parents:
-            problem = problem or _mode_problem(parent, os.lstat(parent), strict=False)
+            problem = problem or _mode_problem(parent, os.lstat(parent), own=False,
+                                               sticky=True)
     except OSError as error:
         return f"{folder} cannot be checked: {error.strerror or error}"
     return problem
 
 
-def read(path: Path) -> bytes | None:
+def read(path: Path, shared: bool = False) -> bytes | None:
     """The payload of the kernel file ``path``; None if there is none. Corrupt for a file
-    that is not a regular file of this user's, that others can write, is too large or whose
-    content does not match its header. The folder is the caller's to check (``untrusted``)."""
+    that is not a regular file of this user's (or root's, ``shared``), that others can write,
+    is too large or whose content does not match its header. The folder is the caller's to
+    check (``untrusted``)."""
     try:
         handle = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
     except FileNotFoundError:
@@ -93,7 +98,7 @@ def read(path: Path) -> bytes | None:
         info = os.fstat(file.fileno())
         if not stat.S_ISREG(info.st_mode):
             raise Corrupt("not a regular file")
-        problem = _mode_problem(path, info, strict=True)
+        problem = _mode_problem(path, info, own=not shared, sticky=False)
         if problem:
             raise Corrupt(problem)
         if info.st_size > MAX_BYTES:

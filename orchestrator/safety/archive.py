@@ -49,8 +49,9 @@ class ZipLimits:
     ratio: float
 
 
-# Ours: an FMU of 65 members, 1.06 MB uncompressed, the largest member 346 kB, the highest
-# ratio 16 : 1 (the Structure's modelDescription.xml); an SSP archive of 4 members, 1.3 MB.
+# Ours: an FMU of at most 84 members, 5.2 MB uncompressed (the Structure, 3.8 MB of it the
+# compiled kernels it carries), the largest member 1.75 MB, the highest ratio 28 : 1 (the
+# Structure's modelDescription.xml); the fig19b SSP archive: 7 members, 3.2 MB.
 # A C FMU with binaries for three platforms is tens of MB, a Python FMU bundling its
 # packages up to a few hundred MB in thousands of files. Deflate reaches 1032 : 1 on
 # repeated bytes, XML and binaries stay under 50 : 1. An SSP run extracts its archive and

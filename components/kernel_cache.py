@@ -76,8 +76,9 @@ def add_bundle(folder: Path, cpu: str = "") -> None:
 
 def record(folder: Path) -> None:
     """Write every kernel this process loads or compiles from now on also into ``folder``
-    (what an FMU build bundles), those called from Python: a callee's compiled code is in
-    its caller's. A failure to write raises."""
+    (what an FMU build bundles), a callee compiled with its caller too: Python may call it
+    later, and numba then finds it compiled in memory, looking for no file. A failure to
+    write raises."""
     _record.append(Path(folder))
 
 
@@ -171,11 +172,6 @@ class _Compiling:
                     _progress(f"compiled {name} in {seconds:.1f} s")
                 return
 
-    @property
-    def nested(self) -> bool:
-        """Whether a kernel is being compiled (a callee's result is inside its caller's)."""
-        return bool(self.stack)
-
 
 _compiling = _Compiling()
 
@@ -264,5 +260,5 @@ class KernelCache(_Cache):
                  f"({error.strerror or error}): they are compiled again in the next process")
 
     def _record(self, name: str, payload: bytes) -> None:
-        for folder in _record if not _compiling.nested else ():
+        for folder in _record:
             kernel_files.write(folder, name, payload)

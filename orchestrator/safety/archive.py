@@ -49,9 +49,10 @@ class ZipLimits:
     ratio: float
 
 
-# Ours: an FMU of at most 84 members, 5.2 MB uncompressed (the Structure, 3.8 MB of it the
-# compiled kernels it carries), the largest member 1.75 MB, the highest ratio 28 : 1 (the
-# Structure's modelDescription.xml); the fig19b SSP archive: 7 members, 3.2 MB.
+# Ours: an FMU of at most 112 members, 10.7 MB uncompressed (the Structure with the compiled
+# kernels it carries, its build compiling them; 84 and 5.2 MB when they were in the store),
+# the largest member 1.75 MB, the highest ratio 28 : 1 (the Structure's modelDescription.xml);
+# the fig19b SSP archive: 7 members, 3.2 MB.
 # A C FMU with binaries for three platforms is tens of MB, a Python FMU bundling its
 # packages up to a few hundred MB in thousands of files. Deflate reaches 1032 : 1 on
 # repeated bytes, XML and binaries stay under 50 : 1. An SSP run extracts its archive and

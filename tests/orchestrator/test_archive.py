@@ -28,14 +28,15 @@ def _refused(path, limits, *words, extract_to=None):
 
 
 def test_our_fmus_are_within_the_fmu_limits():
-    """The limits admit what we build (at most 84 members, 5.2 MB with the compiled kernels
-    the Structure carries, ratio ≤ 28 : 1), 50 times over."""
+    """The limits admit what we build (the Structure, with the compiled kernels it carries:
+    84 members and 5.2 MB, 112 and 10.7 MB when its build compiled them; ratio ≤ 28 : 1),
+    20 times over."""
     from orchestrator.run.fmus import build_fmus
 
     for path in build_fmus("fmus/dist").values():
         members = archive.check(path, FMU_LIMITS)
         assert len(members) < FMU_LIMITS.members / 100, "far inside the member cap"
-        assert sum(m.file_size for m in members) < FMU_LIMITS.total_bytes / 50
+        assert sum(m.file_size for m in members) < FMU_LIMITS.total_bytes / 20
 
 
 def test_a_member_larger_than_its_limit_is_refused_from_its_header(tmp_path):

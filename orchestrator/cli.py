@@ -44,9 +44,9 @@ def _run(args: argparse.Namespace) -> int:
     the system is loaded (each FMU once) before the folder is claimed."""
     # Imported after the arguments: bad input is reported without loading the solvers.
     from orchestrator.engine.cluster import engine_for
-    from orchestrator.run.folder import run_into
+    from orchestrator.run.folder import OUTPUTS, run_into
 
-    plan, out = _plan(args.scenario, args.set, args.out)
+    plan, out = _plan(args.scenario, args.set, args.out, OUTPUTS)
     with plan:
         engine = engine_for(plan.kind == "sweep", args.scheduler)  # unreachable: exit 2
         try:
@@ -60,20 +60,21 @@ def _run(args: argparse.Namespace) -> int:
     return _status(plan.name, summary, out)
 
 
-def _plan(path: Path, overrides: list[str], out: Path | None):
-    """(the run plan of the scenario file or SSP archive ``path``, its results folder)."""
+def _plan(path: Path, overrides: list[str], out: Path | None, outputs: tuple[str, ...]):
+    """(the run plan of the scenario file or SSP archive ``path``, its results folder),
+    the folder checked before the plan is made (writable, none of the ``outputs`` a folder)."""
     if path.suffix.lower() == ".ssp":
         from orchestrator.ssp.load import load_archive
 
         out = out or DEFAULT_RESULTS / path.stem
-        check_writable(out)
+        check_writable(out, outputs=outputs)
         return load_archive(path, overrides), out
     from orchestrator.run.plan import from_scenario
     from orchestrator.scenario.file import load
 
     scenario = load(path, overrides)
     out = out or DEFAULT_RESULTS / scenario.name
-    check_writable(out)
+    check_writable(out, outputs=outputs)
     return from_scenario(scenario), out
 
 

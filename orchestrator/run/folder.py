@@ -22,7 +22,7 @@ from orchestrator.run.statics import (DEFINITIONS, equilibrium_summary, modes_su
                                       no_equilibrium, plain, solve)
 from orchestrator.run.sweep import run_sweep
 from orchestrator.safety import atomic, interrupts
-from orchestrator.safety.folders import claimed
+from orchestrator.safety.folders import claimed, clear_outputs
 from orchestrator.safety.interrupts import STOPPED, ctrl_c
 
 # every file a run may write, whatever its kind and origin
@@ -36,8 +36,7 @@ OUTPUTS = ("summary.json", "equilibrium_nodes.csv", "modes.csv", "sweep.csv",
 def run_into(plan: RunPlan, out: str | Path) -> dict[str, Any]:
     """Run ``plan`` into the folder ``out`` (created and claimed); return its summary."""
     with claimed(Path(out)) as folder:
-        for name in OUTPUTS:
-            (folder / name).unlink(missing_ok=True)
+        clear_outputs(folder, OUTPUTS)
         summary = dict(plan.head)
         try:
             _RUNNERS[plan.kind](plan, folder, summary)

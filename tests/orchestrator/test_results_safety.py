@@ -17,6 +17,7 @@ import pytest
 
 from orchestrator.results import figures
 from orchestrator.cli import main
+from orchestrator.safety.errors import BadInput
 from orchestrator.safety.folders import LOCK_NAME, claimed
 
 REPO = Path(__file__).resolve().parents[2]
@@ -109,6 +110,47 @@ def test_a_folder_in_use_by_another_run_is_refused(small, capsys):
         assert json.loads((out / "summary.json").read_text()) == {"other": "run"}
     assert main(["run", str(small), "--out", str(out)]) == 0, "free again once released"
     assert not (out / LOCK_NAME).exists(), "the lock file goes with its run"
+
+
+def _link_to_victim(path: Path) -> None:
+    (path.parent.parent / "victim").write_text("precious")
+    path.symlink_to(path.parent.parent / "victim")
+
+
+@pytest.mark.parametrize("name, make, words", [
+    (LOCK_NAME, _link_to_victim, "is a symbolic link"),
+    (LOCK_NAME, os.mkfifo, "is a FIFO"),
+    (LOCK_NAME, Path.mkdir, "is a folder"),
+    ("summary.json", Path.mkdir, "summary.json is a folder"),
+    ("timeseries.csv", os.mkfifo, "timeseries.csv is a FIFO"),
+])
+def test_a_lock_or_an_output_that_is_not_a_file_is_bad_input_before_the_work(
+        small, capsys, name, make, words):
+    """A ``.ssps.lock`` linked to another file was followed: the run truncated that file and
+    wrote its pid there; a FIFO or a folder of that name, or a folder ``summary.json``, gave
+    a traceback (the last after all the work). Each is bad input now, before anything is
+    computed or written, and what the link points to is untouched."""
+    out = small.parent / "out"
+    out.mkdir()
+    make(out / name)
+    assert main(["run", str(small), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert words in err and "Traceback" not in err, err
+    assert sorted(p.name for p in out.iterdir()) == [name], "nothing written"
+    if (small.parent / "victim").exists():
+        assert (small.parent / "victim").read_text() == "precious"
+
+
+def test_the_lock_is_opened_without_following_a_link_made_after_the_check(small):
+    """The link may appear between the folder's check and the lock: ``claimed`` itself
+    refuses it."""
+    out = small.parent / "out"
+    out.mkdir()
+    _link_to_victim(out / LOCK_NAME)
+    with pytest.raises(BadInput, match="is a symbolic link"):
+        with claimed(out):
+            pass
+    assert (small.parent / "victim").read_text() == "precious"
 
 
 def test_every_summary_says_whether_the_run_is_complete(small):

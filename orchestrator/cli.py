@@ -146,6 +146,20 @@ def _folder(text: str) -> Path:
     return Path(text)
 
 
+def _scheduler(text: str) -> str:
+    """A ``--scheduler`` argument: ``none``, or a Dask scheduler address checked now
+    (``engine.scheduler.checked_address``: '' ran a local cluster without a word)."""
+    from orchestrator.engine.cluster import SERIAL
+    from orchestrator.engine.scheduler import checked_address
+
+    if text == SERIAL:
+        return text
+    try:
+        return checked_address(text)
+    except BadInput as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("--scheduler ")) from None
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="ssps", description="Co-simulation of a large planar space structure suspended "
@@ -158,7 +172,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="results folder (default results/<scenario name>)")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                      help="override a dotted key with a TOML value, e.g. tethers.diameter=2e-4")
-    run.add_argument("--scheduler", metavar="ADDRESS",
+    run.add_argument("--scheduler", metavar="ADDRESS", type=_scheduler,
                      help="a sweep's points on the Dask scheduler at ADDRESS (tcp://host:port); "
                      "default: an embedded 2-worker LocalCluster; 'none': serially")
     run.set_defaults(command=_run)

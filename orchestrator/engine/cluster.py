@@ -24,7 +24,8 @@ from contextvars import ContextVar
 from typing import Any, Callable, Sequence
 
 from orchestrator.engine.progress import PointsProgress
-from orchestrator.safety.errors import BadInput
+from orchestrator.engine.scheduler import checked_address, identity
+from orchestrator.safety.errors import BadInput, named
 from orchestrator.safety.interrupts import ctrl_c
 
 SERIAL = "none"                # --scheduler none: run the points in this process, in order
@@ -170,11 +171,15 @@ def engine_for(parallel: bool, scheduler: str | None) -> Engine:
     otherwise).
 
     ``scheduler``: None for an embedded LocalCluster, ``"none"`` for serial, or a scheduler
-    address (``tcp://host:port``), reached now: BadInput if it cannot be.
+    address (``tcp://host:port``), checked and reached now: BadInput if it is malformed or
+    cannot be reached (``engine.scheduler``), or if there are no points to run on it.
     """
-    if not parallel or scheduler == SERIAL:
-        return Engine()
-    return DaskEngine(scheduler)
+    if scheduler is not None and scheduler != SERIAL:
+        if not parallel:
+            raise BadInput(f"--scheduler {named(repr(scheduler))}: only a sweep's points run "
+                           "on a scheduler; this run has none")
+        return DaskEngine(checked_address(scheduler))
+    return Engine() if not parallel or scheduler == SERIAL else DaskEngine()
 
 
 def run_points(fn: Callable, args: Sequence[tuple], label: str) -> list[Outcome]:
@@ -206,8 +211,11 @@ def _workers_ignore_ctrl_c():
 
 
 def _connect(address: str, timeout: float):
+    """A Client of the scheduler at ``address``, once it answered ``identity`` within
+    ``timeout`` [s] (a Client alone waits for good on a server that never answers)."""
     from distributed import Client
 
+    identity(address, timeout)
     try:
         client = Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError, ValueError, TypeError) as exc:

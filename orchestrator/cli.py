@@ -47,16 +47,24 @@ def _run(args: argparse.Namespace) -> int:
     from orchestrator.run.folder import OUTPUTS, run_into
 
     plan, out = _plan(args.scenario, args.set, args.out, OUTPUTS)
-    with plan:
-        engine = engine_for(plan.kind == "sweep", args.scheduler)  # unreachable: exit 2
-        try:
-            with engine:
-                summary = run_into(plan, out)                # a busy folder: exit 2
-        except BadInput:
+    summary = None
+    try:
+        with plan:
+            engine = engine_for(plan.kind == "sweep", args.scheduler)  # unreachable: exit 2
+            try:
+                with engine:
+                    summary = run_into(plan, out)            # a busy folder: exit 2
+            except BadInput:
+                raise
+            except Exception:
+                traceback.print_exc()
+                return EXIT_FAILED
+    except KeyboardInterrupt:
+        if summary is None:
             raise
-        except Exception:
-            traceback.print_exc()
-            return EXIT_FAILED
+        # summary.json was written: the run's outcome is what it says, not the stop
+        print(f"ssps: {plan.name}: stopped while closing, after summary.json was written",
+              file=sys.stderr)
     return _status(plan.name, summary, out)
 
 

@@ -26,7 +26,7 @@ from typing import Any, Callable, Sequence
 from orchestrator.engine.progress import PointsProgress
 from orchestrator.engine.scheduler import checked_address, identity
 from orchestrator.safety.errors import BadInput, named
-from orchestrator.safety.interrupts import ctrl_c
+from orchestrator.safety.interrupts import closing, ctrl_c
 
 SERIAL = "none"                # --scheduler none: run the points in this process, in order
 CONNECT_TIMEOUT_s = 5.0        # to reach a scheduler and find a worker there [s]
@@ -60,7 +60,7 @@ class Engine:
 
     def __exit__(self, *exc_info) -> None:
         _active.reset(self._token)
-        self.close()
+        closing(self.close)
 
     def close(self) -> None:
         """Release what the engine holds (nothing, serially)."""
@@ -121,18 +121,22 @@ class DaskEngine(Engine):
         if self.client is None:
             from distributed import Client, LocalCluster
 
-            # the workers' temporary folder (their FMUs' extractions, Dask's scratch) is
-            # this one, removed with the cluster: a worker stopped in the middle of a point
-            # is killed by its nanny and cannot remove its own
+            # the workers' temporary folder (their FMUs' extractions, Dask's scratch) and the
+            # scheduler's scratch are this one, removed with the cluster: a worker stopped in
+            # the middle of a point is killed by its nanny and cannot remove its own, and the
+            # scheduler left a dask-scratch-space in the temporary folder after every sweep
             self.scratch = tempfile.mkdtemp(prefix="ssps_sweep_")
-            with _workers_ignore_ctrl_c():
-                self.cluster = LocalCluster(n_workers=LOCAL_WORKERS, threads_per_worker=1,
-                                            processes=True, host="127.0.0.1",
-                                            dashboard_address=None,
-                                            silence_logs=logging.ERROR,
-                                            local_directory=self.scratch,
-                                            env={"TMPDIR": self.scratch})
-            self.client = Client(self.cluster, set_as_default=False)
+            try:
+                with _starting():
+                    self.cluster = LocalCluster(
+                        n_workers=LOCAL_WORKERS, threads_per_worker=1, processes=True,
+                        host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR,
+                        local_directory=self.scratch, env={"TMPDIR": self.scratch},
+                        scheduler_kwargs={"local_directory": self.scratch})
+                    self.client = Client(self.cluster, set_as_default=False)
+            except BaseException:
+                closing(self.close)
+                raise
         return super().__enter__()
 
     def close(self) -> None:
@@ -196,18 +200,36 @@ def run_points(fn: Callable, args: Sequence[tuple], label: str) -> list[Outcome]
 
 
 @contextlib.contextmanager
-def _workers_ignore_ctrl_c():
-    """SIGINT ignored while the LocalCluster starts its worker processes, which keep that
-    disposition: Ctrl-C at a terminal reaches the whole process group, and it is this process
-    that stops the sweep (keeping the finished points) and then closes the cluster."""
+def _starting():
+    """Ctrl-C and SIGTERM held, not lost, while the LocalCluster starts (1.5-3 s).
+
+    SIGINT is blocked in this thread, and so in the threads the cluster starts and the worker
+    processes they spawn (a mask is inherited, across exec too): Ctrl-C at a terminal reaches
+    the whole process group, and it is this process that stops the sweep, keeping the
+    finished points, and then closes the cluster. (Ignoring SIGINT instead, as before, lost a
+    Ctrl-C of the start-up: the sweep ran to the end.) A Ctrl-C or SIGTERM that another
+    thread takes meanwhile is noted; once the cluster is up a held Ctrl-C is delivered and a
+    noted one raised as KeyboardInterrupt. multiprocessing's resource tracker is started
+    first: starting it unblocks SIGINT in the thread that does (``pthread_sigmask(SIG_UNBLOCK)``
+    in ``resource_tracker.ensure_running``)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    from multiprocessing import resource_tracker
+
+    resource_tracker.ensure_running()
+    came = []
+    previous = {s: signal.signal(s, lambda signum, frame: came.append(signum))
+                for s in (signal.SIGINT, signal.SIGTERM)}
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)        # a held Ctrl-C: now
+    if came:
+        raise KeyboardInterrupt
 
 
 def _connect(address: str, timeout: float):

@@ -19,6 +19,7 @@ from orchestrator.results.records import Simulation
 from orchestrator.run import simulation
 from orchestrator.run.fmus import fmu_paths
 from orchestrator.safety.errors import BadInput
+from orchestrator.safety.interrupts import closing
 from orchestrator.scenario.file import Scenario
 from orchestrator.scenario.structure import SystemStructure, check
 
@@ -62,7 +63,7 @@ class RunPlan:
         return self
 
     def __exit__(self, *exc_info) -> None:
-        self.close()
+        closing(self.close)
 
 
 def settings_of(scenario: Scenario) -> RunSettings:

@@ -71,6 +71,16 @@ def deferred_interrupt():
         yield flag
 
 
+def closing(close) -> None:
+    """``close()`` (a cluster, the slaves, temporary folders) run to its end although Ctrl-C
+    or SIGTERM comes meanwhile — the first waits and is raised after it, a second one
+    interrupts at once — so that what a run leaves behind is removed."""
+    with deferred_interrupt() as came:
+        close()
+    if came["set"]:
+        raise KeyboardInterrupt
+
+
 @contextlib.contextmanager
 def shielded():
     """Ctrl-C and SIGTERM wait until the block ends (the results being written, each file

@@ -241,3 +241,63 @@ def test_the_interrupted_sync_traceback_of_distributed_is_dropped_and_nothing_el
 
     assert noise.filter(record_of(elsewhere))
     assert noise.filter(record_of(lambda: 1 / 0))
+
+
+def test_ctrl_c_while_the_local_cluster_starts_stops_the_sweep(monkeypatch):
+    """Ctrl-C in the 1.5-3 s of the LocalCluster's start-up was lost (SIGINT was ignored
+    then, so that the workers would ignore it): the sweep ran to the end with exit 0. Now
+    it is held and delivered once the cluster is up, and the cluster is closed."""
+    import distributed as dask_distributed
+
+    started = []
+
+    class Interrupted(dask_distributed.LocalCluster):
+        def __init__(self, *args, **kwargs):
+            os.kill(os.getpid(), signal.SIGINT)          # in the middle of the start-up
+            super().__init__(*args, **kwargs)
+            started.append(self)
+
+    monkeypatch.setattr(dask_distributed, "LocalCluster", Interrupted)
+    engine = distributed.DaskEngine()
+    with pytest.raises(KeyboardInterrupt):
+        with engine:
+            pytest.fail("the sweep must not start after a Ctrl-C")
+    assert started and started[0].status.name == "closed", "the cluster is closed"
+    assert engine.scratch is None
+
+
+def test_the_workers_block_ctrl_c_and_nothing_is_left_in_the_temporary_folder(
+        tmp_path, monkeypatch):
+    """The workers keep SIGINT blocked (Ctrl-C at a terminal reaches them too: this process
+    stops the sweep); the scheduler's dask-scratch-space was left in the temporary folder
+    after every sweep."""
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    with distributed.DaskEngine() as engine:
+        masks = engine.client.run(_blocked_signals)
+    assert masks and all(signal.SIGINT in m for m in masks.values()), masks
+    assert list(tmp_path.iterdir()) == []
+
+
+def _blocked_signals():
+    return signal.pthread_sigmask(signal.SIG_BLOCK, set())
+
+
+def test_a_stop_after_the_summary_is_written_keeps_its_outcome(sweep_file, monkeypatch,
+                                                                capsys):
+    """SIGTERM after every point finished, while the engine closed, gave exit 130 beside a
+    summary with ``complete: true``. The summary is the outcome: exit 0, and the engine's
+    close runs to its end."""
+    closed = []
+
+    def close(self):
+        os.kill(os.getpid(), signal.SIGTERM)
+        closed.append(True)
+
+    monkeypatch.setattr(distributed.Engine, "close", close)
+    out = sweep_file.parent / "stopped_closing"
+    assert main(["run", str(sweep_file), "--out", str(out), "--scheduler", "none"]) == 0
+    assert closed == [True], "the close went on after the signal"
+    assert json.loads((out / "summary.json").read_text())["complete"] is True
+    assert "stopped while closing" in capsys.readouterr().err

@@ -4,8 +4,9 @@ build``, ``ssps linearize`` — and the only place where an outcome becomes an e
 Exit status: 0 success; 2 bad input (``BadInput``: message on stderr, nothing written): a bad
 key or value, a number out of its range or beyond the machine's caps, a bad profile file, SSP
 archive or FMU, an unwritable results folder or one in use by another run, an unreachable
-scheduler; 1 a failure during the run (message on stderr; ``summary.json`` records it,
-``complete: false``); 130 a run stopped by Ctrl-C or SIGTERM (what was computed is kept,
+scheduler; 1 a failure during the run, or of the machine (a full disk, ``ulimit -f``, also
+while an FMU is extracted: ``MachineFailure``) (message on stderr; ``summary.json`` records it,
+``complete: false``, when a run had begun); 130 a run stopped by Ctrl-C or SIGTERM (what was computed is kept,
 ``complete: false``).
 """
 from __future__ import annotations
@@ -15,7 +16,7 @@ import sys
 import traceback
 from pathlib import Path
 
-from orchestrator.safety.errors import BadInput
+from orchestrator.safety.errors import BadInput, MachineFailure, of_the_machine
 from orchestrator.safety.folders import check_writable
 from orchestrator.safety.interrupts import stops_interrupt
 
@@ -33,6 +34,9 @@ def main(argv: list[str] | None = None) -> int:
     except BadInput as exc:
         print(f"ssps: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except MachineFailure as exc:
+        print(f"ssps: {exc}", file=sys.stderr)
+        return EXIT_FAILED
     except KeyboardInterrupt:
         print("ssps: interrupted (Ctrl-C or SIGTERM)", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -54,10 +58,12 @@ def _run(args: argparse.Namespace) -> int:
             try:
                 with engine:
                     summary = run_into(plan, out)            # a busy folder: exit 2
-            except BadInput:
+            except (BadInput, MachineFailure):
                 raise
-            except Exception:
-                traceback.print_exc()
+            except Exception as exc:
+                if not of_the_machine(exc):            # a full disk says so in one line
+                    traceback.print_exc()
+                print(f"ssps: {plan.name}: {type(exc).__name__}: {exc}", file=sys.stderr)
                 return EXIT_FAILED
     except KeyboardInterrupt:
         if summary is None:

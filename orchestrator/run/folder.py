@@ -8,9 +8,17 @@ files are written (``interrupts.shielded``). Each runner records its results in 
 before it writes its files, so a second Ctrl-C then loses nothing from summary.json.
 NoStableEquilibrium is recorded as the ``error``; any other exception (a full disk, Ctrl-C,
 SIGTERM) is recorded too and raised again.
+
+summary.json is reserved first (``atomic.reserve``: 16 KiB saying the run did not end, which
+is what a run killed by SIGKILL leaves): when the disk is full at the end, the summary —
+whole if it fits, else its head with ``complete`` and ``error`` — is written in place into
+those blocks (a full disk during a sweep, or ``ulimit -f``, left no summary at all). No room
+for the reserve itself is a ``MachineFailure`` before any work.
 """
 from __future__ import annotations
 
+import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +30,7 @@ from orchestrator.run.statics import (DEFINITIONS, equilibrium_summary, modes_su
                                       no_equilibrium, plain, solve)
 from orchestrator.run.sweep import run_sweep
 from orchestrator.safety import atomic, interrupts
+from orchestrator.safety.errors import MachineFailure
 from orchestrator.safety.folders import claimed, clear_outputs
 from orchestrator.safety.interrupts import STOPPED, ctrl_c
 
@@ -38,6 +47,7 @@ def run_into(plan: RunPlan, out: str | Path) -> dict[str, Any]:
     with claimed(Path(out)) as folder:
         clear_outputs(folder, OUTPUTS)
         summary = dict(plan.head)
+        _reserve_summary(folder / "summary.json", summary)
         try:
             _RUNNERS[plan.kind](plan, folder, summary)
         except NoStableEquilibrium as exc:
@@ -50,8 +60,41 @@ def run_into(plan: RunPlan, out: str | Path) -> dict[str, Any]:
                 summary.get("simulate", {}).get("complete"),
                 summary.get("sweep", {}).get("complete"))
             with interrupts.shielded():
-                atomic.write_json(folder / "summary.json", summary, default=plain)
+                _write_summary(folder / "summary.json", summary)
     return summary
+
+
+def _reserve_summary(path: Path, head: dict[str, Any]) -> None:
+    unfinished = {"complete": False, "error": f"the run did not end (pid {os.getpid()}: still "
+                  "running, or killed)"}
+    try:
+        atomic.reserve(path, json.dumps(head | unfinished, indent=2, default=plain),
+                       json.dumps(unfinished))
+    except OSError as exc:
+        raise MachineFailure(f"{path}: no room for the run's summary ({exc.strerror}): "
+                             "nothing was run") from None
+
+
+def _write_summary(path: Path, summary: dict[str, Any]) -> None:
+    """summary.json written whole; on a full disk (or ``ulimit -f``) the failure added to
+    its ``error`` and what fits of it written into its reserve."""
+    try:
+        atomic.write_json(path, summary, default=plain)
+        return
+    except OSError as exc:
+        failure = f"summary.json: {type(exc).__name__}: {exc}"
+    summary["error"] = f"{summary['error']}; then {failure}" if "error" in summary else failure
+    summary["complete"] = False
+    whole = json.dumps(summary, indent=2, default=plain)
+    head = {k: summary[k] for k in ("scenario", "ssp", "complete", "error") if k in summary}
+    cut = head | {"cut": f"the whole summary ({len(whole.encode()):,} bytes) did not fit in "
+                  "the space reserved for it"}
+    for text in (whole, json.dumps(summary, default=plain), json.dumps(cut, default=plain)):
+        try:
+            atomic.overwrite_reserved(path, text)
+            return
+        except ValueError:
+            continue
 
 
 def _run_statics(plan: RunPlan, out_dir: Path, out: dict[str, Any]) -> None:

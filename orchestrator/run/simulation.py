@@ -26,7 +26,7 @@ from orchestrator.master.system import System, SystemStructureError
 from orchestrator.results.records import Simulation
 from orchestrator.run.fmus import fmu_paths
 from orchestrator.safety.archive import ArchiveError
-from orchestrator.safety.errors import BadInput
+from orchestrator.safety.errors import BadInput, MachineFailure, of_the_machine
 from orchestrator.scenario.structure import SystemStructure
 
 # the sums recorded: {name: the outputs of every slave it adds}
@@ -87,9 +87,13 @@ def _fmu_slave(path: Path, name: str, where: Callable[[str], str]) -> Slave:
 
     try:
         return FMUSlave(path, name)
+    except MachineFailure:
+        raise
     except (SlaveError, ArchiveError) as exc:
         raise BadInput(f"{where(name)}{exc}") from None
     except Exception as exc:             # fmpy: not a zip, no modelDescription.xml, …
+        if of_the_machine(exc):          # no room to extract it: the machine, not the FMU
+            raise MachineFailure(f"{where(name)}{path} cannot be loaded ({exc})") from None
         raise BadInput(f"{where(name)}{path} is not a usable FMU "
                        f"({type(exc).__name__}: {exc})") from None
 

@@ -22,7 +22,7 @@ import zlib
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
-from orchestrator.safety.errors import BadInput
+from orchestrator.safety.errors import BadInput, MachineFailure, of_the_machine
 
 MIB = 2 ** 20
 CHUNK = MIB                    # bytes inflated at a time
@@ -172,6 +172,9 @@ def _inflate(zf: zipfile.ZipFile, member: zipfile.ZipInfo, target: Path, limits:
     except (zipfile.BadZipFile, zlib.error, EOFError, NotImplementedError, RuntimeError) as exc:
         raise ArchiveError(f"{where}: corrupt ({exc})") from None
     except OSError as exc:
+        if of_the_machine(exc):                 # a full disk, ulimit -f: not the archive's
+            raise MachineFailure(f"{where}: cannot be extracted ({exc.strerror}): this "
+                                 "machine's disk or file size limit (ulimit -f)") from None
         raise ArchiveError(f"{where}: cannot be written ({exc.strerror})") from None
     if written != member.file_size:
         raise ArchiveError(f"{where}: {written:,} bytes inflated, its header declares "

@@ -248,3 +248,84 @@ def test_a_second_ctrl_c_while_the_results_are_written_keeps_the_summary(tmp_pat
     ``simulate`` entry (it did: the summary was built after the files)."""
     _assert_stopped_with_its_steps(
         tmp_path, *_stopped_run(tmp_path, [(signal.SIGINT, 0.0), (signal.SIGINT, 0.3)]))
+
+
+SWEEP = """[scenario]
+name = "sw"
+kind = "sweep"
+[panel]
+nx = 4
+ny = 3
+[sweep]
+parameter = "tethers.diameter"
+values = [2.8e-3]
+analysis = "equilibrium"
+"""
+
+
+@pytest.mark.parametrize("text, inodes, missing", [
+    (None, 6, "tension.png"),                  # an equilibrium: csv, two figures, summary
+    (SWEEP, 5, "sweep.png"),                   # a sweep: csv, figure, summary
+])
+def test_a_disk_full_at_the_end_still_leaves_a_summary(small, tmp_path, text, inodes,
+                                                       missing):
+    """A tmpfs of so few inodes that the last figure finds none: the summary, written to a
+    new file and renamed, found none either and was not there at all. Its reserve, made
+    before the work, now takes it in place, with ``complete: false`` and the error."""
+    scenario = small
+    if text:
+        scenario = small.parent / "sw.toml"
+        scenario.write_text(text)
+    disk, copy = tmp_path / "disk", tmp_path / "copy"
+    disk.mkdir()
+    result = _in_namespace(tmp_path, f"mount -t tmpfs -o size=4m,nr_inodes={inodes} tmpfs "
+                           f"{disk} && {sys.executable} -m orchestrator.cli run {scenario} "
+                           f"--out {disk / 'out'} --scheduler none; status=$?; "
+                           f"cp -a {disk} {copy}; exit $status")
+    assert result.returncode == 1, result.stderr[-2000:]
+    assert "Traceback" not in result.stderr, result.stderr
+    files = sorted(p.name for p in (copy / "out").iterdir())
+    assert missing not in files and "summary.json" in files, files
+    summary = json.loads((copy / "out" / "summary.json").read_text())
+    assert summary["complete"] is False
+    assert f"No space left on device: '{disk / 'out' / missing}'" in summary["error"], summary
+    _no_parts(copy / "out")
+
+
+def _file_size_limit(limit: int):
+    import resource
+
+    return lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+
+def test_a_file_size_limit_still_leaves_a_summary(small):
+    """``ulimit -f 1``: no file over 1 KiB, so no summary (2.5 kB) was left at all. The
+    reserve is made at the limit and the summary's head with the error written into it."""
+    out = small.parent / "out"
+    result = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(small),
+                             "--out", str(out)], capture_output=True, text=True, cwd=REPO,
+                            env=_env(small.parent), preexec_fn=_file_size_limit(1024),
+                            timeout=600)
+    assert result.returncode == 1, result.stderr[-2000:]
+    assert "Traceback" not in result.stderr, result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is False and "File too large" in summary["error"], summary
+    assert summary["scenario"]["name"] == "small" and "did not fit" in summary["cut"]
+
+
+def test_a_file_size_limit_while_extracting_is_a_failure_of_the_machine(tmp_path):
+    """An SSP archive's member over ``ulimit -f`` was reported as bad input (exit 2): the
+    archive is fine, the machine is not (exit 1), and the message says so."""
+    import zipfile
+
+    archive = tmp_path / "big.ssp"
+    with zipfile.ZipFile(archive, "w", zipfile.ZIP_DEFLATED) as zf:
+        zf.writestr("SystemStructure.ssd", "<x/>" + " " * 20_000)
+    result = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(archive),
+                             "--out", str(tmp_path / "out")], capture_output=True, text=True,
+                            cwd=REPO, env=_env(tmp_path), preexec_fn=_file_size_limit(8192),
+                            timeout=600)
+    assert result.returncode == 1, result.stderr[-2000:]
+    assert "File too large" in result.stderr and "file size limit (ulimit -f)" in \
+        result.stderr and "Traceback" not in result.stderr, result.stderr
+    assert not (tmp_path / "out").exists()

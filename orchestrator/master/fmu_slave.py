@@ -73,6 +73,7 @@ class FMUSlave(Slave):
         self._variables = {v.name: v for v in md.modelVariables
                            if v.causality in _CAUSALITIES and v.type in _TYPES}
         self._ports = {n: _port_of(v) for n, v in self._variables.items()}
+        self.unit_definitions = tuple(md.unitDefinitions)     # fmpy's Unit objects
         self._can_rollback = bool(md.coSimulation.canGetAndSetFMUstate)
         fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._unzipped,
                         modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)

@@ -26,6 +26,7 @@ from orchestrator.scenario.schema import schema
 from orchestrator.scenario.structure import Element, SystemStructure
 from orchestrator.ssp.format import RUN_KEYS, SSD_NAME, STOP_KEY
 from orchestrator.ssp.parse import Component, Description, extract, parse
+from orchestrator.ssp.units import Unit, converted, fmu_units, same
 
 def run_settings(description: Description, overrides: Iterable[str], can_rollback: bool,
                  label: str, strong: bool = False) -> RunSettings:
@@ -118,7 +119,8 @@ def load_archive(archive: str | Path, overrides: Iterable[str] = ()) -> RunPlan:
         slaves = load_slaves(structure, Path(folder.name), where)
         try:
             for comp in description.components:
-                _check_connectors(comp, slaves[comp.name], label)
+                _check_connectors(comp, slaves[comp.name], label, description.units)
+                _in_fmu_units(comp, slaves[comp.name], label, description.units)
         except BaseException:
             terminate(slaves)
             raise
@@ -166,14 +168,39 @@ def _check_parameters(comp: Component, slave, label: str) -> None:
                 from None
 
 
-def _check_connectors(comp: Component, slave, label: str) -> None:
+def _in_fmu_units(comp: Component, slave, label: str, ssd_units: dict[str, Unit]) -> None:
+    """Each Real parameter value given in a unit converted into the unit of the FMU
+    variable it sets (``units.converted``: defined by the .ssv, the .ssd or the FMU, of the
+    same dimension; BadInput otherwise)."""
+    ports, fmu = slave.ports(), fmu_units(slave.unit_definitions)
+    for name, (unit, definition) in comp.parameter_units.items():
+        port = ports.get(name)
+        if port is None:
+            continue                            # refused by checked_system
+        where = f"{label}: ssd:Component {comp.name!r}: ssv:Parameter {shown(name)}"
+        if not port.unit:
+            raise BadInput(f"{where}: given in {shown(unit)}, but its FMU declares no unit "
+                           "for it: give it without a unit, in the FMU's own")
+        known = {**ssd_units, **fmu}
+        given = definition or ssd_units.get(unit) or fmu.get(unit)
+        if given is not None:
+            known[unit] = given
+        comp.parameters[name] = converted(comp.parameters[name], unit, port.unit, known, where)
+
+
+def _check_connectors(comp: Component, slave, label: str, ssd_units: dict[str, Unit]) -> None:
+    """The declared connectors against the FMU's variables: the name, the kind and the
+    unit (one the FMU's variable has, by name or by the same definition)."""
     ports = slave.ports()
+    known = {**ssd_units, **fmu_units(slave.unit_definitions)}
     for name, kind in comp.connectors.items():
+        where = f"{label}: ssd:Component {comp.name!r}: ssd:Connector {name!r}"
         if name not in ports:
-            raise BadInput(f"{label}: ssd:Component {comp.name!r}: ssd:Connector {name!r} is "
-                           "not a variable of its FMU")
+            raise BadInput(f"{where} is not a variable of its FMU")
         if kind in ("input", "output", "parameter") and ports[name].causality != kind:
-            raise BadInput(f"{label}: ssd:Component {comp.name!r}: ssd:Connector {name!r} has "
-                           f"kind {kind!r}, the FMU says {ports[name].causality!r}")
-
-
+            raise BadInput(f"{where} has kind {kind!r}, the FMU says "
+                           f"{ports[name].causality!r}")
+        unit, fmu_unit = comp.connector_units.get(name), ports[name].unit
+        if unit and fmu_unit and not same(unit, fmu_unit, known):
+            raise BadInput(f"{where} has unit {shown(unit)}, its FMU's variable "
+                           f"{shown(fmu_unit)}: a connector carries its variable's unit")

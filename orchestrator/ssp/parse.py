@@ -1,7 +1,9 @@
 """Reading an SSP archive: its members extracted bounded (``safety.archive``), its
 ``SystemStructure.ssd`` and ``.ssv`` files parsed into the system's components (FMU file,
-declared connectors, bound parameter values), connections and default experiment. Every
-flaw raises ``BadInput`` naming the file and the element."""
+declared connectors and their units, bound parameter values and the units they are given in,
+with the units the files define: ``ssp.units``), connections and default experiment. Every
+flaw raises ``BadInput`` naming the file and the element; a parameter set that gives one
+parameter twice is one."""
 from __future__ import annotations
 
 import math
@@ -17,6 +19,8 @@ from orchestrator.safety import caps
 from orchestrator.safety.errors import BadInput
 from orchestrator.scenario.keys import type_complaint
 from orchestrator.ssp.format import MAX_XML_BYTES, NS, OSP_ANNOTATION, OUR_ANNOTATION
+from orchestrator.ssp.units import Unit, parse_units
+
 
 def extract(archive: Path, folder: Path) -> None:
     """Extract the zip ``archive`` into ``folder`` within ``archive.SSP_LIMITS`` (sizes, ratio,
@@ -41,12 +45,16 @@ def _parsed(path: Path, label: str) -> ET.Element:
 
 @dataclass
 class Component:
-    """One ``ssd:Component``: its FMU file, declared connectors and bound parameters."""
+    """One ``ssd:Component``: its FMU file, declared connectors and bound parameters; the
+    unit a connector declares and the unit a Real parameter value is given in, with its
+    definition where the .ssv or the .ssd has one."""
 
     name: str
     source: Path
     connectors: dict[str, str] = field(default_factory=dict)        # {name: kind}
     parameters: dict[str, Any] = field(default_factory=dict)
+    connector_units: dict[str, str] = field(default_factory=dict)   # {connector: unit}
+    parameter_units: dict[str, tuple[str, Unit | None]] = field(default_factory=dict)
 
 
 @dataclass
@@ -59,6 +67,7 @@ class Description:
     step: float | None       # [s], from libcosim's annotation
     stop_time: float | None  # [s]
     settings: dict[str, str]  # our annotation's attributes (text)
+    units: dict[str, Unit] = field(default_factory=dict)    # the .ssd's ssd:Units
 
 
 def _q(tag: str) -> str:
@@ -90,7 +99,8 @@ def parse(ssd: Path) -> Description:
     complaint = caps.components_complaint(len(found))
     if complaint:
         raise BadInput(f"{label}: {complaint}")
-    components = [_component(c, ssd, label) for c in found]
+    units = parse_units(root.find("ssd:Units", NS), NS, f"{label}: ssd:Units")
+    components = [_component(c, ssd, label, units) for c in found]
     names = [c.name for c in components]
     if len(set(names)) != len(names):
         raise BadInput(f"{label}: two ssd:Component elements have the same name")
@@ -107,10 +117,12 @@ def parse(ssd: Path) -> Description:
                 raise BadInput(f"{where}: no ssd:Component named {element!r}")
         connections.append(Connection(f"{ends[0]}.{ends[1]}", f"{ends[2]}.{ends[3]}"))
     step, stop, settings = _experiment(root, label)
-    return Description(root.get("name", ""), components, connections, step, stop, settings)
+    return Description(root.get("name", ""), components, connections, step, stop, settings,
+                       units)
 
 
-def _component(node: ET.Element, ssd: Path, label: str) -> Component:
+def _component(node: ET.Element, ssd: Path, label: str, units: dict[str, Unit]
+               ) -> Component:
     name = _required(node, "name", f"{label}: ssd:Component")
     where = f"{label}: ssd:Component {name!r}"
     source = _required(node, "source", where)
@@ -122,7 +134,11 @@ def _component(node: ET.Element, ssd: Path, label: str) -> Component:
         raise BadInput(f"{where}: source {source!r}: no such FMU in the archive")
     comp = Component(name, path)
     for conn in node.findall("ssd:Connectors/ssd:Connector", NS):
-        comp.connectors[_required(conn, "name", f"{where}: ssd:Connector")] = conn.get("kind", "")
+        connector = _required(conn, "name", f"{where}: ssd:Connector")
+        comp.connectors[connector] = conn.get("kind", "")
+        real = conn.find("ssc:Real", NS)
+        if real is not None and real.get("unit"):
+            comp.connector_units[connector] = real.get("unit")
     for i, binding in enumerate(node.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS)):
         at = f"{where}: ssd:ParameterBinding #{i + 1}"
         if binding.get("source"):
@@ -130,7 +146,11 @@ def _component(node: ET.Element, ssd: Path, label: str) -> Component:
         else:
             sets = binding.findall("ssd:ParameterValues/ssv:ParameterSet", NS)
         for parameter_set in sets:
-            comp.parameters.update(_parameter_set(parameter_set, at))
+            values, given_in = _parameter_set(parameter_set, at, units)
+            comp.parameters.update(values)
+            for name in values:
+                comp.parameter_units.pop(name, None)
+            comp.parameter_units.update(given_in)
     return comp
 
 
@@ -144,10 +164,17 @@ def _ssv_file(base: Path, source: str, where: str) -> ET.Element:
     return root
 
 
-def _parameter_set(node: ET.Element, where: str) -> dict[str, Any]:
-    values = {}
+def _parameter_set(node: ET.Element, where: str, units: dict[str, Unit]
+                   ) -> tuple[dict[str, Any], dict[str, tuple[str, Unit | None]]]:
+    """({parameter: value}, {parameter: (the unit its Real is given in, its definition from
+    the set's ssv:Units or the .ssd's, or None)}); BadInput for a parameter given twice."""
+    values, given_in = {}, {}
+    units = units | parse_units(node.find("ssv:Units", NS), NS, f"{where}: ssv:Units")
     for p in node.findall("ssv:Parameters/ssv:Parameter", NS):
         name = _required(p, "name", f"{where}: ssv:Parameter")
+        if name in values:
+            raise BadInput(f"{where}: ssv:Parameter {shown(name)} is given twice in one "
+                           "parameter set (which value is meant?)")
         typed = [(t, p.find(f"ssv:{t}", NS)) for t in ("Real", "Integer", "Boolean", "String")]
         typed = [(t, x) for t, x in typed if x is not None]
         if not typed:
@@ -155,7 +182,9 @@ def _parameter_set(node: ET.Element, where: str) -> dict[str, Any]:
         kind, value = typed[0]
         at = f"{where}: ssv:Parameter {shown(name)}: ssv:{kind}"
         values[name] = _value(kind, _required(value, "value", at), at)
-    return values
+        if kind == "Real" and value.get("unit"):
+            given_in[name] = (value.get("unit"), units.get(value.get("unit")))
+    return values, given_in
 
 
 def _value(kind: str, text: str, where: str) -> Any:

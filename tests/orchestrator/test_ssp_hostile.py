@@ -193,3 +193,75 @@ def test_an_unwritable_out_is_refused_before_the_archive_is_extracted(exported, 
     assert main(["run", str(exported), "--out", str(tmp_path / "afile" / "out")]) == 2
     assert "lies under the file" in capsys.readouterr().err
     assert list(private_tmp.iterdir()) == [], "nothing extracted before the folder is known"
+
+
+ALTITUDE = 'name="altitude"><ssv:Real value="500000.0"/>'
+SSV_KM = ('<ssv:Units xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon">'
+          '<ssc:Unit name="km"><ssc:BaseUnit m="1" factor="1000"/></ssc:Unit></ssv:Units>'
+          '</ssv:ParameterSet>')
+
+
+def _environment_parameters(archive: Path) -> dict:
+    from orchestrator.ssp.load import load_archive
+
+    with load_archive(archive) as plan:
+        return plan.structure.parameters["Environment"]
+
+
+@pytest.mark.parametrize("where", ["ssv", "ssd"])
+def test_a_value_in_a_defined_unit_is_converted(exported, tmp_path, where):
+    """altitude 500 with unit="km" ran at 500 m: the unit was not read. Defined by the .ssv's
+    ssv:Units or by the .ssd's ssd:Units (factor 1000), it is 500 km in the FMU's metres."""
+    archive = _with_ssd(exported, tmp_path / "km.ssp", ALTITUDE,
+                        'name="altitude"><ssv:Real value="500" unit="km"/>')
+    if where == "ssv":
+        with zipfile.ZipFile(archive) as zf:
+            text = zf.read("resources/Environment.ssv").decode()
+        archive = copy_zip(archive, tmp_path / "km_ssv.ssp", replace={
+            "resources/Environment.ssv": text.replace("</ssv:ParameterSet>", SSV_KM).encode()})
+    else:
+        archive = _with_ssd(archive, tmp_path / "km_ssd.ssp", "<ssd:Units>",
+                            '<ssd:Units><ssc:Unit name="km"><ssc:BaseUnit m="1" '
+                            'factor="1000"/></ssc:Unit>')
+    assert _environment_parameters(archive)["altitude"] == 500_000.0
+
+
+@pytest.mark.parametrize("value, words", [
+    ('value="500" unit="km"', ("ssv:Parameter 'altitude'", "unit 'km' is not defined")),
+    ('value="5000" unit="rad"', ("unit 'rad' (rad) does not convert", "'m' (m)")),
+])
+def test_a_value_in_an_undefined_or_foreign_unit_is_refused(exported, tmp_path, private_tmp,
+                                                            capsys, value, words):
+    archive = _with_ssd(exported, tmp_path / "unit.ssp", ALTITUDE,
+                        f'name="altitude"><ssv:Real {value}/>')
+    _refused(archive, tmp_path, private_tmp, capsys, *words)
+
+
+def test_a_connector_whose_unit_contradicts_the_fmu_is_refused(exported, tmp_path, private_tmp,
+                                                               capsys):
+    archive = _with_ssd(exported, tmp_path / "connector.ssp",
+                        '<ssd:Connector name="altitude" kind="parameter"><ssc:Real unit="m"/>',
+                        '<ssd:Connector name="altitude" kind="parameter"><ssc:Real unit="K"/>')
+    _refused(archive, tmp_path, private_tmp, capsys, "ssd:Connector 'altitude' has unit 'K'",
+             "its FMU's variable 'm'")
+
+
+def test_a_parameter_given_twice_in_one_set_is_refused(exported, tmp_path, private_tmp, capsys):
+    archive = _with_ssd(exported, tmp_path / "twice.ssp", ALTITUDE,
+                        f'{ALTITUDE}</ssv:Parameter><ssv:Parameter '
+                        'name="altitude"><ssv:Real value="600000.0"/>')
+    _refused(archive, tmp_path, private_tmp, capsys, "ssv:Parameter 'altitude' is given twice")
+
+
+
+def test_units_convert_through_si_with_their_factors_and_offsets():
+    """value_SI = factor · value + offset (SSP 1.0 ssc:BaseUnit, FMI 2.0 BaseUnit): 20 degC
+    is 293.15 K, 1.5 km is 1500 m, 2 h in a variable of minutes is 120 min."""
+    from orchestrator.ssp.units import Unit, converted
+
+    K, m, s = ((0, 0, 0, 0, 1, 0, 0, 0), (0, 1, 0, 0, 0, 0, 0, 0), (0, 0, 1, 0, 0, 0, 0, 0))
+    known = {"K": Unit(K), "degC": Unit(K, 1.0, 273.15), "m": Unit(m), "km": Unit(m, 1e3),
+             "h": Unit(s, 3600.0), "min": Unit(s, 60.0)}
+    assert converted(20.0, "degC", "K", known, "x") == pytest.approx(293.15, abs=1e-12)
+    assert converted(1.5, "km", "m", known, "x") == 1500.0
+    assert converted(2.0, "h", "min", known, "x") == 120.0

@@ -25,6 +25,7 @@ from components.orbit import DEFAULT_ALTITUDE
 from components.ports import shown
 from orchestrator.safety import caps
 from orchestrator.safety.errors import BadInput, named
+from orchestrator.scenario.effects import check_effects
 from orchestrator.scenario.keys import substep_complaint, type_complaint
 from orchestrator.scenario.physics import PhysicsInputs, physics_inputs
 from orchestrator.scenario.schema import (DYNAMIC_ANALYSES, DYNAMIC_SECTIONS, EXCLUSIVE,
@@ -166,11 +167,13 @@ def load(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
         values.pop(EXCLUSIVE.get(key), None)       # an orbit radius replaces an altitude
         values[key] = check(key, value, "--set ")
     scenario = Scenario(path, _completed(values, path))
+    given = set(values) | (set(scenario.sweep_keys()) if scenario.kind == "sweep" else set())
     for _, point in (scenario.sweep_points() if scenario.kind == "sweep" else [(None, scenario)]):
         point.physics()
         if "simulation.step" in point.values:
             point.check_simulation()
             point.structure()            # the system: components, connections, parameters
+        check_effects(point, given)      # no key without an effect
     return scenario
 
 

@@ -60,7 +60,9 @@ class ComponentEntry:
     parameters : {parameter: value} of its FMU from a validated scenario;
     units : {unit symbol: SI base-unit exponents} of the units its ports use that
         ``fmus.model_description.SI_BASE_UNITS`` does not know;
-    bundle : package folders its FMU carries besides ``components/`` and the facade.
+    bundle : package folders its FMU carries besides ``components/`` and the facade;
+    needs : {parameter: (value, inputs)}: at that value the parameter acts through those
+        inputs, which must then be connected (unconnected, it has no effect).
     """
 
     name: str
@@ -70,6 +72,7 @@ class ComponentEntry:
     parameters: Callable[[ScenarioView], dict[str, Any]] = lambda scenario: {}
     units: Mapping[str, Mapping[str, int]] = field(default_factory=dict)
     bundle: tuple[Path, ...] = ()
+    needs: Mapping[str, tuple[Any, tuple[str, ...]]] = field(default_factory=dict)
 
     @property
     def fmu_key(self) -> str:
@@ -164,6 +167,13 @@ CONTROL_CONNECTIONS = (
 PRESETS = {"paper": (DEFAULT_COMPONENTS, DEFAULT_CONNECTIONS),
            "sun": (SUN_COMPONENTS, SUN_CONNECTIONS),
            "control": (CONTROL_COMPONENTS, CONTROL_CONNECTIONS)}
+
+# sections whose keys set one registered component's parameters and nothing else: given in a
+# run whose system has no such component (or in the statics) they would have no effect
+COMPONENT_SECTIONS = {"heat_balance": "Thermal", "radiation": "Structure"}
+# keys that act only while another key has a value: {key: (that key, the value)}
+ACTIVE_WHEN = {f"radiation.{face}_{kind}_fraction": ("radiation.pressure", "on")
+               for face in ("top", "bottom") for kind in ("absorbed", "specular")}
 
 
 # ---------------------------------------------------------------- our components
@@ -282,7 +292,8 @@ def _controller_parameters(scenario: ScenarioView) -> dict[str, Any]:
 
 for _entry in (
         ComponentEntry("Structure", Structure, FMUS_DIR / "structure_fmu.py", _structure_keys(),
-                       _structure_parameters, RESPONSE_UNITS),
+                       _structure_parameters, RESPONSE_UNITS,
+                       needs={"radiation_pressure": ("on", _SUN)}),
         ComponentEntry("Environment", Environment, FMUS_DIR / "environment_fmu.py",
                        _environment_keys(), _environment_parameters_with_sun),
         ComponentEntry("Thermal", Thermal, FMUS_DIR / "thermal_fmu.py", _thermal_keys(),

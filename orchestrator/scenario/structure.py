@@ -34,6 +34,7 @@ from orchestrator.master.system import (Connection, SystemStructureError, check_
 from orchestrator.safety import archive, caps
 from orchestrator.safety.errors import BadInput
 from orchestrator.scenario import registry
+from orchestrator.scenario.effects import check_needs
 from orchestrator.scenario.keys import substep_complaint
 from orchestrator.scenario.registry import ComponentEntry, ScenarioView
 
@@ -97,6 +98,7 @@ def describe(scenario: ScenarioView) -> SystemStructure:
                            f"{shown(substep)} s: {complaint}")
     _check_constructible(elements, where)
     connections = _connections(v, preset_connections, where)
+    check_needs(elements, connections, where)
     structure = SystemStructure(elements, tuple(connections))
     check(structure, where)
     return structure

@@ -139,3 +139,40 @@ def test_sweep_only_over_numbers(tmp_path):
             'values = ["pinned"]\n')
     with pytest.raises(BadInput, match="panel.joints"):
         load(write(tmp_path, text))
+
+
+SCENARIOS = __import__("pathlib").Path(__file__).resolve().parents[2] / "scenarios"
+FIG19B = SCENARIOS / "paper" / "fig19b_dynamics_leo_thermal.toml"
+FIG05 = SCENARIOS / "paper" / "fig05_modes_leo.toml"
+SUN_PINNED = SCENARIOS / "sun" / "leo_pinned.toml"
+
+
+@pytest.mark.parametrize("path, overrides, words", [
+    # the paper's system has no Sun inputs to the Structure: its force was exactly 0
+    (FIG19B, ["radiation.pressure='on'"],
+     ("radiation.pressure = 'on': has no effect: none of Structure's inputs sun_x", )),
+    (FIG19B, ["heat_balance.core_layers=4"],
+     ("heat_balance.core_layers = 4: has no effect", "no Thermal component", "'sun' has one")),
+    (FIG19B, ["heat.core_layers=4"], ("heat_balance.core_layers = 4: has no effect",)),
+    (FIG05, ["heat_balance.core_conductance=10.0"],
+     ("only a simulation's Thermal component reads [heat_balance]",)),
+    (FIG05, ["radiation.pressure='on'"],
+     ("only a simulation's Structure component reads [radiation]",)),
+    (SUN_PINNED, ["radiation.pressure='off'", "radiation.top_absorbed_fraction=0.5"],
+     ("radiation.top_absorbed_fraction = 0.5: has no effect while radiation.pressure = 'off'",)),
+    (SUN_PINNED, ["system.disconnect=[['Environment.sun_x', 'Structure.sun_x']]"],
+     ("radiation.pressure = 'on': would act on the start values of Structure's inputs sun_x",)),
+])
+def test_a_key_without_effect_is_refused_with_the_reason(path, overrides, words):
+    with pytest.raises(BadInput) as error:
+        load(path, overrides)
+    for word in words:
+        assert word in str(error.value), str(error.value)
+
+
+def test_a_swept_key_without_effect_is_refused(tmp_path):
+    """A modes sweep of the Thermal's conductance: every point the same modes."""
+    path = write(tmp_path, '[scenario]\nkind = "sweep"\n[sweep]\nanalysis = "modes"\n'
+                 'parameter = "heat_balance.core_conductance"\nvalues = [5.0, 50.0]\n')
+    with pytest.raises(BadInput, match="heat_balance.core_conductance = 5.0: has no effect"):
+        load(path)

@@ -157,15 +157,18 @@ def paper_thermal():
     sys.path.remove(str(TOY))
 
 
-def test_the_sun_machinery_with_the_papers_profile_is_fig19b(paper_thermal):
+def test_the_sun_machinery_with_the_papers_profile_is_fig19b(paper_thermal, tmp_path):
     """The original panel's sun scenario with the radiation pressure off and, in the Thermal's
     place, every connection kept, a component that outputs the paper's Fig. 16 profile of the
     true anomaly the Sun's direction gives: the new component in place of the prescribed
     profile changes nothing when it computes the same δT. One orbit through the FMUs against
     fig19b's: δT equal to 1e-14 K (the anomaly through atan2 of the Sun's direction, not
     ν0 + n t), the angles to 1e-9 rad (round-off carried through the slack switching; measured
-    below 1e-12)."""
-    sun = simulated(load(SUN / "leo_original.toml", [
+    below 1e-12). The scenario's [heat_balance] goes: no Thermal reads it here."""
+    original = tmp_path / "leo_original.toml"
+    text = (SUN / "leo_original.toml").read_text()
+    original.write_text(text.replace("[heat_balance]\ncore_conductance = 50.0", ""))
+    sun = simulated(load(original, [
         "simulation.orbits=1", "radiation.pressure='off'",
         "system.components={Thermal='PaperThermal'}"]), progress=False)
     paper = simulated(load(FIG19B, ["simulation.orbits=1"]), progress=False)

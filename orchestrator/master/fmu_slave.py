@@ -10,7 +10,6 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Iterable, Mapping
 
-from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException, calloc, free
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Error, fmi2Integer,
@@ -18,6 +17,8 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 from fmpy.logging import addLoggerProxy
 
 from components.ports import Port, Range, finite_floats
+from orchestrator.master import fmu_description
+from orchestrator.master.fmu_description import NotAnFMU
 from orchestrator.master.slaves import Slave, SlaveError
 from orchestrator.safety import archive
 
@@ -69,14 +70,19 @@ class FMUSlave(Slave):
         """Extract the FMU within ``archive.FMU_LIMITS`` (ArchiveError: bad input), read its
         model description from the extracted folder and instantiate it."""
         archive.extract(self.path, Path(self._unzipped), archive.FMU_LIMITS)
-        md = read_model_description(self._unzipped)
+        md = fmu_description.read(self.path, Path(self._unzipped))
         self._variables = {v.name: v for v in md.modelVariables
                            if v.causality in _CAUSALITIES and v.type in _TYPES}
         self._ports = {n: _port_of(v) for n, v in self._variables.items()}
         self.unit_definitions = tuple(md.unitDefinitions)     # fmpy's Unit objects
         self._can_rollback = bool(md.coSimulation.canGetAndSetFMUstate)
-        fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._unzipped,
-                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        try:
+            fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._unzipped,
+                            modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        except Exception as exc:          # fmpy: "Failed to load shared library …: reason"
+            reason = str(exc).rpartition(": ")[2] or str(exc)
+            raise NotAnFMU(f"member {fmu_description.binary_member(md)} cannot be loaded "
+                           f"({reason})") from None
         self._callbacks = fmi2CallbackFunctions()
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log_message)
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
@@ -298,6 +304,6 @@ def _start_of(variable) -> Any:
 def model_ports(path: str | Path) -> dict[str, Port]:
     """The ports of the FMU file ``path`` as its modelDescription.xml declares them (only the
     XML is read: nothing is extracted or instantiated)."""
-    md = read_model_description(str(path))
+    md = fmu_description.read(Path(path))
     return {v.name: _port_of(v) for v in md.modelVariables
             if v.causality in _CAUSALITIES and v.type in _TYPES}

@@ -102,7 +102,7 @@ def _prepare_points(sweep: Scenario, fmu_dir: Path) -> None:
     """Before a sweep of simulations: our FMUs built once, here (not by every worker at
     once), and the connections of the FMU files given checked against their model
     descriptions (BadInput naming the problem); the points load the FMUs where they run."""
-    from orchestrator.master.fmu_slave import model_ports     # fmpy: only for an FMU file
+    from orchestrator.master.fmu_slave import NotAnFMU, model_ports   # fmpy: an FMU file
 
     structure = sweep.sweep_points()[0][1].structure()
     fmu_paths(structure, fmu_dir)
@@ -111,7 +111,9 @@ def _prepare_points(sweep: Scenario, fmu_dir: Path) -> None:
         if element.fmu is not None:
             try:
                 given[name] = model_ports(element.fmu)
-            except Exception as exc:      # fmpy: not a zip, a malformed model description …
+            except NotAnFMU as exc:
+                raise BadInput(f"{where_in(sweep)(name)}{element.fmu}: {exc}") from None
+            except Exception as exc:      # not a zip …
                 raise BadInput(f"{where_in(sweep)(name)}{element.fmu} is not a usable FMU "
                                f"({type(exc).__name__}: {exc})") from None
     check(structure, f"{sweep.path}: ", given)

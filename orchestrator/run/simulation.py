@@ -83,12 +83,14 @@ def terminate(slaves: dict[str, Slave]) -> None:
 
 
 def _fmu_slave(path: Path, name: str, where: Callable[[str], str]) -> Slave:
-    from orchestrator.master.fmu_slave import FMUSlave     # fmpy: only to load an FMU
+    from orchestrator.master.fmu_slave import FMUSlave, NotAnFMU   # fmpy: only to load one
 
     try:
         return FMUSlave(path, name)
     except MachineFailure:
         raise
+    except NotAnFMU as exc:
+        raise BadInput(f"{where(name)}{path}: {exc}") from None
     except (SlaveError, ArchiveError) as exc:
         raise BadInput(f"{where(name)}{exc}") from None
     except Exception as exc:             # fmpy: not a zip, no modelDescription.xml, …

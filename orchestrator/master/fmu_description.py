@@ -16,6 +16,9 @@ from fmpy import platform, read_model_description, sharedLibraryExtension
 # 16 MiB holds ~25,000 variables, which fmpy reads in seconds and ~100 MB. A foreign FMU of
 # 10^6 variables was read for 87 s and 2.4 GB before this cap.
 MAX_MODEL_DESCRIPTION_BYTES = 16 * 2 ** 20
+# ... and a terse one (~70 bytes a variable) 240,000 variables: at most 50,000 (~4 s), counted
+# in the text before it is parsed
+MAX_VARIABLES = 50_000
 MD = "modelDescription.xml"
 
 
@@ -29,6 +32,10 @@ def read(path: Path, folder: Path | None = None):
     FMI 2.0, valid against its schema, with a CoSimulation element whose binary for this
     platform is in the FMU; NotAnFMU otherwise."""
     names, text = _members(path, folder)
+    count = text.count(b"<ScalarVariable")
+    if count > MAX_VARIABLES:
+        raise NotAnFMU(f"member {MD}: {count:,} variables, more than the {MAX_VARIABLES:,} an "
+                       "FMU may have here")
     _check_version(text)
     try:
         md = read_model_description(str(folder if folder is not None else path))

@@ -28,6 +28,8 @@ values = [1.0, 2.0]
 analysis = "simulate"
 """
 BIG_COMMENT = "<!-- " + "x" * (17 * 2 ** 20) + " -->"
+MANY = "".join(f'<ScalarVariable name="v{k}" valueReference="{10 ** 6 + k}"><Real/>'
+               '</ScalarVariable>' for k in range(50_001))
 
 
 @pytest.fixture(scope="module")
@@ -71,6 +73,9 @@ CASES = {
     "huge description": (dict(md=lambda t: t.replace("<ModelVariables>",
                                                      BIG_COMMENT + "<ModelVariables>")),
                          "more than the 16,777,216 a model description may have here"),
+    "many variables": (dict(md=lambda t: t.replace("<ModelVariables>",
+                                                   "<ModelVariables>" + MANY)),
+                       "variables, more than the 50,000 an FMU may have here"),
 }
 
 

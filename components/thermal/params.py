@@ -25,7 +25,16 @@ _CORE_AREAL_MASS = 0.1 * 16.0          # 0.1 m of 16 kg/m³ honeycomb [kg/m²]
 _CORE_CONDUCTIVITY = 16.0 / 2680.0 * 138.0   # wall fraction × k of 5052 [W/(m K)]
 
 _UNIT = Range(0.0, 1.0)
-_EMISSIVITY = Range(0.0, 1.0, low_open=True)
+# No real surface emits below ~0.02 (polished gold or silver); below 1e-3 the radiative
+# equilibrium (q / εσ)^¼ overflowed and the steady state divided by zero.
+_EMISSIVITY = Range(1e-3, 1.0)
+# G = k / L of the core: 2370 W/(m² K) for 0.1 m of solid aluminium; at 1e6 the skins differ by
+# ~1 mK under the full Sun (δT ≈ q / G). Beyond, G h / C swamps the skins' capacities in the
+# tridiagonal solve (1e30 ended in a division by zero): an isothermal panel is δT = 0.
+_CONDUCTANCE = Range(0.0, 1e6, low_open=True)
+# Core slices: 4–8 converge δT to 0.01 K (docs/thermal.md §2); 100 are 1 mm slices of the
+# 0.1 m core, finer than a honeycomb cell, and each slice is a node of every sub-step (5 µs).
+_CORE_LAYERS = Range(0.0, 100.0)
 
 
 PARAMETERS = {
@@ -42,9 +51,9 @@ PARAMETERS = {
     "bottom_heat_capacity": Parameter("J/(m2 K)", "Heat capacity of the bottom skin", POSITIVE),
     "core_heat_capacity": Parameter("J/(m2 K)", "Heat capacity of the core", POSITIVE),
     "core_conductance": Parameter("W/(m2 K)", "Through-thickness conductance of the core, skin "
-                                  "to skin", POSITIVE),
+                                  "to skin", _CONDUCTANCE),
     "core_layers": Parameter("1", "Core slices between the skin nodes (0: core capacity split "
-                             "between the skins)", NONNEGATIVE),
+                             "between the skins)", _CORE_LAYERS),
     "solar_irradiance": Parameter("W/m2", "Solar irradiance S at the orbit", POSITIVE),
     "earth_infrared_flux": Parameter("W/m2", "Earth's outgoing infrared flux at its surface "
                                      "radius", NONNEGATIVE),

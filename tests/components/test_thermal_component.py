@@ -231,11 +231,16 @@ def test_earth_view_factor_against_quadrature(orbit_radius):
 
 def test_bad_parameters_are_rejected_naming_the_value():
     for name, value, text in (("top_absorptance", -0.1, "must be in [0, 1]"),
-                              ("bottom_emissivity", -0.5, "must be in (0, 1]"),
-                              ("core_conductance", 0.0, "W/(m2 K): must be > 0"),
-                              ("core_conductance", -3.0, "W/(m2 K): must be > 0"),
-                              ("core_layers", -1, "must be >= 0")):
-        with pytest.raises(ValueError, match=f"{name} = {value!r}( |: ){re.escape(text)}"):
+                              ("bottom_emissivity", -0.5, "must be in [0.001, 1]"),
+                              ("core_conductance", 0.0, "W/(m2 K): must be in (0, 1e+06]"),
+                              ("core_conductance", -3.0, "W/(m2 K): must be in (0, 1e+06]"),
+                              ("core_layers", -1, "must be in [0, 100]"),
+                              # beyond these the solves divided by zero or took minutes
+                              ("core_conductance", 1e30, "W/(m2 K): must be in (0, 1e+06]"),
+                              ("top_emissivity", 1e-300, "must be in [0.001, 1]"),
+                              ("core_layers", 10 ** 8, "must be in [0, 100]")):
+        with pytest.raises(ValueError, match=f"{name} = {re.escape(repr(value))}( |: )"
+                                             f"{re.escape(text)}"):
             Thermal(**{name: value})
     with pytest.raises(ValueError, match=r"beta_angle = 1\.7 rad: must be in "
                                          r"\[-1\.5707963267948966, 1\.5707963267948966\]"):

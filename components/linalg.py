@@ -18,6 +18,11 @@ import scipy.sparse.linalg as spla
 from components.banded import banded_solver
 
 
+# Largest matrix whose inertia falls back to a dense eigendecomposition: the matrix and
+# LAPACK's workspace take ~24 n² bytes, 5 GiB at 15,000 (panel.nx = 10000 asked for 1.5 TiB).
+DENSE_INERTIA_MAX = 15_000
+
+
 @dataclass(frozen=True)
 class RankOneUpdated:
     """A = S + c u uᵀ with S sparse (n × n), u (n,), c a scalar."""
@@ -80,6 +85,13 @@ class RankOneUpdated:
         if lu is not None:
             negatives = int(np.sum(lu.U.diagonal() < 0.0))
         else:                         # exactly singular pivot: fall back to the dense route
+            n = self.shape[0] + (self.coef != 0.0)
+            if n > DENSE_INERTIA_MAX:
+                raise RuntimeError(
+                    f"the {self.shape[0]:,}-DOF matrix has no stable symmetric LDLᵀ (a zero or "
+                    f"off-diagonal pivot, or an inaccurate solve), and its inertia by a dense "
+                    f"eigendecomposition would take {24 * n * n / 2 ** 30:.0f} GiB: give the "
+                    "mesh elements of less extreme aspect or fewer DOFs")
             negatives = int(np.sum(np.linalg.eigvalsh(self._factor_matrix().toarray()) < 0.0))
         return negatives - (1 if self.coef > 0.0 else 0)
 

@@ -75,6 +75,7 @@ class FMUSlave(Slave):
                            if v.causality in _CAUSALITIES and v.type in _TYPES}
         self._ports = {n: _port_of(v) for n, v in self._variables.items()}
         self.unit_definitions = tuple(md.unitDefinitions)     # fmpy's Unit objects
+        self.model_name = md.modelName
         self._can_rollback = bool(md.coSimulation.canGetAndSetFMUstate)
         try:
             fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._unzipped,

@@ -8,6 +8,7 @@ it. The archive limits are in ``orchestrator.safety.archive``, the numeric range
 """
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
@@ -80,8 +81,20 @@ def structure_bytes(params: StructureParams, dynamic: bool) -> int:
     return estimate
 
 
+# Panel DOFs: the statics' sparse factorization is measured up to 107k DOFs (above); beyond,
+# the estimate is extrapolated and, on an elongated mesh (panel.nx = 10000: 450k DOFs), the
+# symmetric LDLᵀ failed after 53 s and the inertia's dense fallback asked for 1.5 TiB.
+MAX_DOFS = 200_000
+
+
 def structure_complaint(params: StructureParams, dynamic: bool) -> str | None:
-    """Why the Structure of ``params`` does not fit in ``MEMORY_BUDGET``, or None."""
+    """Why the Structure of ``params`` does not fit in ``MEMORY_BUDGET`` (or has more than
+    ``MAX_DOFS``), or None."""
+    n = dof_count(params)
+    if n > MAX_DOFS:
+        return (f"the {params.nx} x {params.ny} panel of {params.elements_per_subpanel}² "
+                f"elements per sub-panel has {n:,} DOFs, more than the {MAX_DOFS:,} its "
+                "solves are measured to hold on this machine")
     need = structure_bytes(params, dynamic)
     if need <= MEMORY_BUDGET:
         return None
@@ -109,3 +122,24 @@ def components_complaint(count: int) -> str | None:
     if count <= MAX_COMPONENTS:
         return None
     return f"{count} components, more than the {MAX_COMPONENTS} a system may have"
+
+
+# The Thermal's periodic initial state integrates orbit after orbit (2-4 at LEO, at most 200)
+# at its sub-step, every node at every sub-step: ~5 µs a node-step (measured 4.8-6 µs from 20
+# to 1000 nodes; 12 µs at the default 4); 10^7 node-steps are ~50 s an orbit.
+MAX_THERMAL_NODE_STEPS_PER_ORBIT = 10_000_000
+SECONDS_PER_THERMAL_NODE_STEP = 5e-6
+
+
+def thermal_complaint(core_layers: int, max_substep: float, period: float) -> str | None:
+    """Why one orbit of the Thermal's periodic initial state — ``period`` / ``max_substep``
+    sub-steps of ``core_layers`` + 2 nodes — is too long, or None."""
+    substeps = math.ceil(period / max_substep)
+    work = substeps * (core_layers + 2)
+    if work <= MAX_THERMAL_NODE_STEPS_PER_ORBIT:
+        return None
+    return (f"its periodic initial state integrates {substeps:,} sub-steps of {core_layers + 2} "
+            f"nodes an orbit ({period:.6g} s / max_substep = {max_substep!r} s), "
+            f"~{work * SECONDS_PER_THERMAL_NODE_STEP:.0f} s an orbit for 2 to 200 orbits: more "
+            f"than the {MAX_THERMAL_NODE_STEPS_PER_ORBIT:,} node-steps an orbit may take; "
+            "give a longer max_substep, fewer core_layers or initial_temperatures = 'steady'")

@@ -31,6 +31,7 @@ from components.structure.model import Structure
 from components.structure.params import StructureParams
 from components.thermal.model import Thermal
 from orchestrator.master.system import Connection
+from orchestrator.safety import caps
 from orchestrator.scenario.keys import Key, in_range, port_key, substep
 from orchestrator.scenario.physics import STRUCTURE_KEYS, PhysicsInputs
 
@@ -62,7 +63,10 @@ class ComponentEntry:
         ``fmus.model_description.SI_BASE_UNITS`` does not know;
     bundle : package folders its FMU carries besides ``components/`` and the facade;
     needs : {parameter: (value, inputs)}: at that value the parameter acts through those
-        inputs, which must then be connected (unconnected, it has no effect).
+        inputs, which must then be connected (unconnected, it has no effect);
+    size : why the component of these {parameter: value} (its FMU's start values filled in)
+        is beyond the machine, or None, estimated before it is built; the orbit period [s]
+        when known.
     """
 
     name: str
@@ -73,6 +77,8 @@ class ComponentEntry:
     units: Mapping[str, Mapping[str, int]] = field(default_factory=dict)
     bundle: tuple[Path, ...] = ()
     needs: Mapping[str, tuple[Any, tuple[str, ...]]] = field(default_factory=dict)
+    size: Callable[[Mapping[str, Any], "float | None"], "str | None"] = \
+        lambda parameters, period: None
 
     @property
     def fmu_key(self) -> str:
@@ -257,6 +263,24 @@ def _thermal_keys() -> dict[str, Key]:
     return {f"heat_balance.{p.name}": port_key(p) for p in Thermal.ports("parameter")}
 
 
+def _structure_size(parameters: Mapping[str, Any], period: float | None) -> str | None:
+    """The Structure's memory (``caps.structure_complaint``) from its parameters."""
+    fields = {f.name for f in dataclasses.fields(StructureParams)}
+    try:
+        params = StructureParams(**{k: v for k, v in parameters.items() if k in fields})
+    except ValueError:
+        return None                    # the parameter's own check names it
+    return caps.structure_complaint(params, dynamic=True)
+
+
+def _thermal_size(parameters: Mapping[str, Any], period: float | None) -> str | None:
+    """The work of the Thermal's periodic initial state (``caps.thermal_complaint``)."""
+    if period is None or parameters.get("initial_temperatures") != "periodic":
+        return None
+    return caps.thermal_complaint(int(parameters["core_layers"]),
+                                  float(parameters["max_substep"]), period)
+
+
 def _thermal_parameters(scenario: ScenarioView) -> dict[str, Any]:
     return {p.name: scenario.values[f"heat_balance.{p.name}"]
             for p in Thermal.ports("parameter")}
@@ -293,11 +317,11 @@ def _controller_parameters(scenario: ScenarioView) -> dict[str, Any]:
 for _entry in (
         ComponentEntry("Structure", Structure, FMUS_DIR / "structure_fmu.py", _structure_keys(),
                        _structure_parameters, RESPONSE_UNITS,
-                       needs={"radiation_pressure": ("on", _SUN)}),
+                       needs={"radiation_pressure": ("on", _SUN)}, size=_structure_size),
         ComponentEntry("Environment", Environment, FMUS_DIR / "environment_fmu.py",
                        _environment_keys(), _environment_parameters_with_sun),
         ComponentEntry("Thermal", Thermal, FMUS_DIR / "thermal_fmu.py", _thermal_keys(),
-                       _thermal_parameters, THERMAL_UNITS),
+                       _thermal_parameters, THERMAL_UNITS, size=_thermal_size),
         ComponentEntry("Attitude", Attitude, FMUS_DIR / "attitude_fmu.py", _ATTITUDE_KEYS,
                        _attitude_parameters, RESPONSE_UNITS),
         ComponentEntry("AttitudeQuaternion", AttitudeQuaternion,

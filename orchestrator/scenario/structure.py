@@ -90,13 +90,18 @@ def describe(scenario: ScenarioView) -> SystemStructure:
         values = entry.parameters(scenario) if entry else {}
         elements[name] = Element(name, entry, fmu, values)
     elements = _with_parameters(elements, v.get("system.parameters") or {}, where)
-    for name, element in elements.items():       # a sub-step set in system.parameters
+    overrides = v.get("system.parameters") or {}
+    for name, element in elements.items():       # a sub-step: its key or system.parameters
         substep = element.parameters.get("max_substep")
         complaint = substep is not None and substep_complaint(substep, v["simulation.step"])
         if complaint:
-            raise BadInput(f"{where}system.parameters.{name}.max_substep = "
-                           f"{shown(substep)} s: {complaint}")
+            key = next((k for k, spec in element.entry.keys.items()
+                        if spec.param == "max_substep"), None) if element.entry else None
+            if key is None or "max_substep" in overrides.get(name, {}):
+                key = f"system.parameters.{name}.max_substep"
+            raise BadInput(f"{where}{key} = {shown(substep)} s: {complaint}")
     _check_constructible(elements, where)
+    _check_sizes(elements, scenario.physics().orbit.period, where)
     connections = _connections(v, preset_connections, where)
     check_needs(elements, connections, where)
     structure = SystemStructure(elements, tuple(connections))
@@ -119,6 +124,16 @@ def _check_constructible(elements: dict[str, Element], where: str) -> None:
                 if spec.param:
                     text = re.sub(rf"(?<![\w.]){re.escape(spec.param)}\b", key, text)
             raise BadInput(f"{where}{text}") from None
+
+
+def _check_sizes(elements: dict[str, Element], period: float, where: str) -> None:
+    """Each registered component's size estimated from its parameters before anything is
+    built (``ComponentEntry.size``: the Structure's memory, the Thermal's start), whether
+    they come from the scenario's keys or from ``system.parameters``."""
+    for name, element in elements.items():
+        complaint = element.entry and element.entry.size(element.parameters, period)
+        if complaint:
+            raise BadInput(f"{where}component {name!r}: {complaint}")
 
 
 def _kind(kind: Any, where: str) -> ComponentEntry | Path:

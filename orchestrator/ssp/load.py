@@ -20,6 +20,7 @@ from orchestrator.run.plan import RunPlan
 from orchestrator.run.simulation import checked_system, load_slaves, terminate
 from orchestrator.safety import caps
 from orchestrator.safety.errors import BadInput
+from orchestrator.scenario import registry
 from orchestrator.scenario.file import check, parse_override
 from orchestrator.scenario.keys import type_complaint
 from orchestrator.scenario.schema import schema
@@ -121,6 +122,7 @@ def load_archive(archive: str | Path, overrides: Iterable[str] = ()) -> RunPlan:
             for comp in description.components:
                 _check_connectors(comp, slaves[comp.name], label, description.units)
                 _in_fmu_units(comp, slaves[comp.name], label, description.units)
+                _check_size(comp, slaves[comp.name], label)
         except BaseException:
             terminate(slaves)
             raise
@@ -186,6 +188,19 @@ def _in_fmu_units(comp: Component, slave, label: str, ssd_units: dict[str, Unit]
         if given is not None:
             known[unit] = given
         comp.parameters[name] = converted(comp.parameters[name], unit, port.unit, known, where)
+
+
+def _check_size(comp: Component, slave, label: str) -> None:
+    """An FMU of a registered component (by its model name) sized from its parameters, its
+    start values and the archive's, before it is initialised (``ComponentEntry.size``: an
+    .ssv nx = 100000 took the Structure 6.7 GB)."""
+    entry = registry.entries().get(slave.model_name)
+    if entry is None:
+        return
+    values = {n: p.start for n, p in slave.ports().items() if p.causality == "parameter"}
+    complaint = entry.size(values | comp.parameters, None)
+    if complaint:
+        raise BadInput(f"{label}: ssd:Component {comp.name!r}: {complaint}")
 
 
 def _check_connectors(comp: Component, slave, label: str, ssd_units: dict[str, Unit]) -> None:

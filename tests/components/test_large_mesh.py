@@ -84,3 +84,19 @@ def test_time_step_band_is_a_node_row_wide(params, bound):
             np.allclose(mesh.y_nodes[nodes[:, 1]].min(), j), "each DOF sits at its node"
     width = dynamics.step_data(5.0).rows.shape[1] - 1
     assert width <= bound, f"half-bandwidth {width} > {bound}"
+
+
+def test_the_dense_inertia_fallback_is_refused_beyond_its_size(monkeypatch):
+    """Without a stable symmetric LDLᵀ the inertia fell back to a dense eigendecomposition of
+    any size (panel.nx = 10000: 1.5 TiB, a MemoryError after a minute): beyond
+    ``DENSE_INERTIA_MAX`` it is a RuntimeError saying why, before anything is allocated."""
+    import scipy.sparse as sp
+
+    from components import linalg
+
+    monkeypatch.setattr(linalg, "DENSE_INERTIA_MAX", 50)
+    singular = linalg.RankOneUpdated(sp.csr_matrix((60, 60)), 0.0, np.zeros(60))
+    with pytest.raises(RuntimeError, match="60-DOF matrix has no stable symmetric LDLᵀ"):
+        singular.negative_eigenvalue_count()
+    small = linalg.RankOneUpdated(sp.csr_matrix((40, 40)), 0.0, np.zeros(40))
+    assert small.negative_eigenvalue_count() == 0, "within the size: the dense route"

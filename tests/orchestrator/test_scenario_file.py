@@ -176,3 +176,27 @@ def test_a_swept_key_without_effect_is_refused(tmp_path):
                  'parameter = "heat_balance.core_conductance"\nvalues = [5.0, 50.0]\n')
     with pytest.raises(BadInput, match="heat_balance.core_conductance = 5.0: has no effect"):
         load(path)
+
+
+@pytest.mark.parametrize("path, overrides, words", [
+    # 450k DOFs passed the memory estimate; the statics then failed after a minute
+    (FIG05, ["panel.nx=10000"], ("panel.nx = 10000", "450,045 DOFs, more than the 200,000")),
+    # system.parameters bypassed the Structure's estimate
+    (FIG19B, ["system.parameters={Structure={nx=100000}}"],
+     ("component 'Structure'", "4,500,045 DOFs")),
+    # the Thermal's periodic start: 567,698 sub-steps of 102 nodes an orbit, minutes each
+    (SUN_PINNED, ["heat_balance.max_substep=0.01", "heat_balance.core_layers=100"],
+     ("component 'Thermal'", "567,698 sub-steps of 102 nodes an orbit",
+      "more than the 10,000,000 node-steps an orbit may take")),
+])
+def test_a_size_beyond_the_machine_is_refused_before_anything_is_built(path, overrides, words):
+    with pytest.raises(BadInput) as error:
+        load(path, overrides)
+    for word in words:
+        assert word in str(error.value), str(error.value)
+
+
+def test_a_thermal_start_within_the_machine_is_accepted():
+    load(SUN_PINNED, ["heat_balance.max_substep=0.01", "heat_balance.initial_temperatures="
+                      "'steady'"])
+    load(SUN_PINNED, ["heat_balance.core_layers=100"])

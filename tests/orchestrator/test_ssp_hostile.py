@@ -265,3 +265,15 @@ def test_units_convert_through_si_with_their_factors_and_offsets():
     assert converted(20.0, "degC", "K", known, "x") == pytest.approx(293.15, abs=1e-12)
     assert converted(1.5, "km", "m", known, "x") == 1500.0
     assert converted(2.0, "h", "min", known, "x") == 120.0
+
+
+def test_an_ssv_size_beyond_the_machine_is_refused_before_the_fmu_starts(exported, tmp_path):
+    """An .ssv nx = 100000 went straight to the Structure FMU (6.7 GB): our components'
+    sizes are estimated from the archive's values before anything is initialised."""
+    from orchestrator.safety.errors import BadInput
+    from orchestrator.ssp.load import load_archive
+
+    archive = _with_ssd(exported, tmp_path / "nx.ssp", 'name="nx"><ssv:Integer value="15"/>',
+                        'name="nx"><ssv:Integer value="100000"/>')
+    with pytest.raises(BadInput, match="ssd:Component 'Structure': the 100000 x 14 panel"):
+        load_archive(archive).close()

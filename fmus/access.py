@@ -16,6 +16,10 @@ from pythonfmu import Integer, Real, String
 from fmus import phases
 
 VARIABLE_TYPES = {"Real": Real, "Integer": Integer, "String": String}
+# what a callback catches: every error, and the KeyboardInterrupt of a Python host's Ctrl-C or
+# SIGTERM handler, which runs inside our code when the host's main thread calls us — escaped,
+# it took pythonfmu's fmi2Fatal path, which releases the instance and crashes the host later
+CAUGHT = (Exception, KeyboardInterrupt)
 
 
 class VariableAccess:
@@ -76,7 +80,7 @@ class VariableAccess:
                 self._refresh(outputs)
             values = self.values
             return [values[name] for name in wanted]
-        except Exception as error:
+        except CAUGHT as error:
             self._fail(f"fmi2Get{kind}", error)
             return [default] * len(vrs)
 
@@ -111,7 +115,7 @@ class VariableAccess:
                 store[name] = value
                 if is_input:
                     pending[name] = value
-        except Exception as error:
+        except CAUGHT as error:
             self._fail(f"fmi2Set{kind}", error)
 
     def _refuse_set(self, kind: str, vr: int, value, is_input: bool) -> None:

@@ -24,7 +24,10 @@ state machine is ``fmus.phases``; a call out of it is an error):
   set at a communication point act over the next step only (no direct feedthrough).
 
 No exception leaves a callback: pythonfmu 0.7's C wrapper turns one into ``fmi2Fatal`` and
-releases the Python instance, which later crashes the host. Every failure is logged with
+releases the Python instance, which later crashes the host. That includes the
+KeyboardInterrupt a Python host's Ctrl-C handler raises inside our code (``access.CAUGHT``):
+the call is logged as interrupted and returns fmi2Error, and a model whose construction was
+interrupted is built again at the next call that needs it. Every failure is logged with
 status error and its message instead, and our binary (``fmus/shim.c``) returns fmi2Error for
 a call that logged one; a failed ``doStep`` leaves the instance in the ``error`` state, from
 which ``fmi2SetFMUstate`` (a rollback) or ``fmi2Reset`` lead out.
@@ -42,7 +45,7 @@ from pythonfmu.enums import Fmi2Status
 import components
 from components.ports import Port, PortedComponent
 from fmus import fmu_state, phases, state_format
-from fmus.access import VARIABLE_TYPES, VariableAccess
+from fmus.access import CAUGHT, VARIABLE_TYPES, VariableAccess
 
 def _import_all_components() -> None:
     """Import every module of ``components`` now, while this FMU's copy of it exists.
@@ -122,6 +125,10 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
         return {p.name: self.values[p.name] for p in self.component.ports(causality)}
 
     def _fail(self, call: str, error: BaseException) -> None:
+        if isinstance(error, KeyboardInterrupt):
+            self.log(f"{self.instance_name}: {call} interrupted (the host's Ctrl-C or SIGTERM)",
+                     Fmi2Status.error)
+            return
         self.log(f"{self.instance_name}: {call} failed: {error}", Fmi2Status.error)
 
     # ------------------------------------------------------------ outputs
@@ -151,7 +158,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
         if missing:
             try:
                 self.values.update(self.model.outputs(missing))
-            except Exception as error:
+            except CAUGHT as error:
                 self._fail("outputs after doStep", error)
                 return
             fresh.update(missing)
@@ -163,7 +170,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
         try:
             phases.check("fmi2SetupExperiment", self.phase)
             self.start_time = float(start_time)
-        except Exception as error:
+        except CAUGHT as error:
             self._fail("fmi2SetupExperiment", error)
 
     def enter_initialization_mode(self) -> None:
@@ -171,7 +178,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
         try:
             phases.check("fmi2EnterInitializationMode", self.phase)
             self.phase = phases.INITIALIZATION
-        except Exception as error:
+        except CAUGHT as error:
             self._fail("fmi2EnterInitializationMode", error)
 
     def _build_key(self) -> tuple:
@@ -201,6 +208,9 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
             model.initialize(self.start_time)
             self.model = model
             self._cache_outputs()
+        except KeyboardInterrupt:
+            self._built_from = None             # built again when next needed
+            raise
         except Exception as error:
             self.model, self.init_error, self._digest = None, error, None
             self.values.update({p.name: p.start for p in self.component.ports("output")})
@@ -235,7 +245,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
                          f"far cannot start the model ({self.init_error}); it starts at the "
                          f"first fmi2DoStep from the inputs set for that step",
                          Fmi2Status.warning)
-        except Exception as error:
+        except CAUGHT as error:
             self._fail("fmi2ExitInitializationMode", error)
 
     def _restart_changed(self, current_time: float) -> None:
@@ -268,7 +278,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
                 self._pending.clear()
             self.model.step(current_time, step_size)
             self._fresh = set()
-        except Exception as error:
+        except CAUGHT as error:
             if self.phase == phases.STEP_COMPLETE:
                 self.phase = phases.ERROR
             self._fail(f"doStep at t = {current_time!r} s", error)
@@ -279,7 +289,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
         try:
             phases.check("fmi2Terminate", self.phase)
             self.phase = phases.TERMINATED
-        except Exception as error:
+        except CAUGHT as error:
             self._fail("fmi2Terminate", error)
 
     # ------------------------------------------------------------ FMU state
@@ -291,7 +301,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
                     "model": None if self.model is None else self.model.get_state(),
                     "values": {name: self.values[name] for name in self._settable},
                     "pending": dict(self._pending)}
-        except Exception as error:
+        except CAUGHT as error:
             self._fail("fmi2GetFMUstate", error)
             return {"invalid": f"the state could not be saved: {error}"}
 
@@ -306,19 +316,19 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
             self._fresh = set()                          # outputs of the restored state
             if self.phase == phases.ERROR:
                 self.phase = phases.STEP_COMPLETE
-        except Exception as error:
+        except CAUGHT as error:
             self._fail("fmi2SetFMUstate", error)
 
     @staticmethod
     def _fmu_state_to_bytes(state: dict) -> bytes:
         try:
             return state_format.to_bytes(state)
-        except Exception as error:        # restores as a state that says why it cannot
+        except CAUGHT as error:        # restores as a state that says why it cannot
             return state_format.to_bytes({"invalid": f"the state was not serialisable: {error}"})
 
     @classmethod
     def _fmu_state_from_bytes(cls, data: bytes) -> dict:
         try:
             return state_format.from_bytes(data, cls.state_records)
-        except Exception as error:
+        except CAUGHT as error:
             return {"invalid": f"fmi2DeSerializeFMUstate: {error}"}

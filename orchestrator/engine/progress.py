@@ -6,16 +6,24 @@ steps of a run include compiling the kernels, and a sweep's first points the clu
 start-up; a rate from the start would promise hours at first. The window opens at the first
 step (or point) done, so until a second is drawn the rate and the time left are shown as
 unknown ("--") rather than guessed from the first one.
+
+A phase with nothing to count — a system's initialisation (the Thermal's periodic start may
+take minutes), building and loading the FMUs (the first load compiles the kernels) — shows
+its name and the time it has taken once it has lasted a few seconds (``Ticker``, from a
+thread of its own: the main thread is inside the phase), and that Ctrl-C stops it.
 """
 from __future__ import annotations
 
 import collections
+import contextlib
 import sys
+import threading
 import time
 
 WINDOW_s = 10.0           # a run's rate is that of its last ~10 s of steps
 POINTS_WINDOW_s = 300.0   # a sweep's, of its last ~5 min of points (each takes seconds)
 WIDTH = 30                # characters of the bar
+QUIET_s = 3.0             # a phase shows itself once it has lasted this long
 
 
 class RecentRate:
@@ -65,16 +73,66 @@ class _Line:
         self.stream.flush()
 
 
+class Ticker:
+    """``what`` and the seconds it has taken on ``line``, redrawn every ``every`` seconds
+    once it has lasted ``after``, until ``stop()`` (which ends the line if it drew)."""
+
+    def __init__(self, line: _Line, what: str, after: float | None = None,
+                 every: float = 1.0):
+        self.line, self.what, self.every = line, what, every
+        self.after = QUIET_s if after is None else after
+        self._stopped, self.drew = threading.Event(), False
+        self._started = time.perf_counter()
+        self._thread = threading.Thread(target=self._run, name="ssps ticker", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        if self._stopped.wait(self.after):
+            return
+        while not self._stopped.is_set():
+            self.line.draw(f"{self.what}, {time.perf_counter() - self._started:.0f} s "
+                           "(Ctrl-C stops it)")
+            self.drew = True
+            self._stopped.wait(self.every)
+
+    def stop(self) -> None:
+        self._stopped.set()
+        self._thread.join()
+
+
+@contextlib.contextmanager
+def phase(label: str | None, what: str, stream=None):
+    """``what`` shown under ``label`` once it has lasted ``QUIET_s`` (nothing if ``label``
+    is None), its line ended after the block."""
+    if label is None:
+        yield
+        return
+    line = _Line(label, WINDOW_s, stream)
+    ticker = Ticker(line, what)
+    try:
+        yield
+    finally:
+        ticker.stop()
+        if ticker.drew:
+            line.close()
+
+
 class Progress(_Line):
     """A run's bar: call ``update(steps_done, total_steps, t)`` after each step; ``close()``
     at the end. ``period`` [s] is the orbital period (for "orbits done"; None: simulated
     seconds)."""
 
-    def __init__(self, label: str, period: float | None, stream=None, every: float = 0.5):
+    def __init__(self, label: str, period: float | None, stream=None, every: float = 0.5,
+                 quiet: float | None = None):
         super().__init__(label, WINDOW_s, stream, every)
         self.period = period
+        # until the first step: the system's initialisation
+        self._ticker: Ticker | None = Ticker(self, "initialising the system", quiet)
 
     def update(self, done: int, total: int, t: float) -> None:
+        if self._ticker is not None:
+            self._ticker.stop()
+            self._ticker = None
         now = time.perf_counter()
         if now - self.drawn < self.every and done < total:
             return
@@ -84,6 +142,13 @@ class Progress(_Line):
         where = f"{t / self.period:5.2f} orbits" if self.period else f"{t:9.0f} s"
         self.draw(f"{_bar(done, total)} {where}, {speed} steps/s, "
                   f"{_left(rate, total - done)} s left")
+
+
+    def close(self) -> None:
+        if self._ticker is not None:
+            self._ticker.stop()
+            self._ticker = None
+        super().close()
 
 
 class PointsProgress(_Line):

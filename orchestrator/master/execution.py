@@ -14,7 +14,7 @@ import numpy as np
 
 from orchestrator.master.algorithms import Algorithm
 from orchestrator.master.exchange import Exchange, Outputs
-from orchestrator.safety.interrupts import deferred_interrupt
+from orchestrator.safety.interrupts import at_once, deferred_interrupt
 from orchestrator.master.observers import Observer, ObserverPlan
 from orchestrator.master.slaves import SlaveError
 from orchestrator.master.system import System
@@ -159,7 +159,8 @@ class Master:
         try:
             with deferred_interrupt() as interrupt:
                 try:
-                    self._initialize(exchange)
+                    with at_once():            # no step to keep whole: stop at once
+                        self._initialize(exchange)
                     self._observe(times, self.t0, exchange.current, plan.due(0))
                     for k in range(n):
                         due = plan.due(k + 1)
@@ -181,7 +182,9 @@ class Master:
                 except KeyboardInterrupt:
                     stopped = True
         finally:
-            self._terminate()
+            with deferred_interrupt() as late:     # every slave terminated, its folder gone
+                self._terminate()
+            stopped = stopped or late["set"]
         return RunResult(
             times=np.array(times), records=plan.records(len(times)),
             complete=error is None and not stopped, steps=len(reports),

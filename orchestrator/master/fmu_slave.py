@@ -21,6 +21,7 @@ from orchestrator.master import fmu_description
 from orchestrator.master.fmu_description import NotAnFMU
 from orchestrator.master.slaves import Slave, SlaveError
 from orchestrator.safety import archive
+from orchestrator.safety.interrupts import stop_requested
 
 _CAUSALITIES = ("parameter", "input", "output")
 _TYPES = ("Real", "Integer", "String")
@@ -47,7 +48,10 @@ class FMUSlave(Slave):
     Rollback is offered only if the model description declares ``canGetAndSetFMUstate``
     (pythonfmu answers ``getFMUstate`` even when it does not). The FMU's log messages are
     collected in ``log`` as (status, message); a failed call or a non-OK ``doStep`` raises
-    SlaveError with the messages logged since the call began.
+    SlaveError with the messages logged since the call began — or KeyboardInterrupt when
+    Ctrl-C or SIGTERM came during the command (``interrupts.stop_requested``): a pythonfmu
+    FMU runs in this interpreter, and the interrupt raised inside its code comes back as an
+    FMI error.
     """
 
     def __init__(self, path: str | Path, name: str):
@@ -113,6 +117,8 @@ class FMUSlave(Slave):
         try:
             result = function(*args, **kwargs)
         except FMICallException as error:
+            if stop_requested():        # the FMU's code took our KeyboardInterrupt
+                raise KeyboardInterrupt from error
             raise SlaveError(self.name, self._time, self._messages(first, str(error))) from error
         self._status(fmi2OK, function.__name__, first)       # fmpy raised for a bad status
         return result
@@ -171,6 +177,8 @@ class FMUSlave(Slave):
         log's length before the call), with the messages logged since."""
         if status > fmi2Warning or (len(self.log) > first
                                     and any(s >= fmi2Error for s, _ in self.log[first:])):
+            if stop_requested():        # Ctrl-C or SIGTERM inside the FMU's code: the stop
+                raise KeyboardInterrupt
             raise SlaveError(self.name, self._time,
                              self._messages(first, f"{function} returned status {status}"))
 
@@ -273,6 +281,10 @@ class FMUSlave(Slave):
         try:
             if fmu is not None and self._initialized:
                 self._call(fmu.terminate)
+        except KeyboardInterrupt:
+            if not stop_requested():
+                raise
+            # stopping already: an FMU stopped in its initialisation cannot terminate
         finally:
             if fmu is not None:
                 fmu.freeInstance()

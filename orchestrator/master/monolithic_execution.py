@@ -13,7 +13,7 @@ import numpy as np
 
 from components.coupled.monolithic import MonolithicSolver
 from orchestrator.master.execution import RunResult, step_count
-from orchestrator.safety.interrupts import ctrl_c, deferred_interrupt
+from orchestrator.safety.interrupts import at_once, ctrl_c, deferred_interrupt
 from orchestrator.master.observers import Observer, ObserverPlan
 from orchestrator.master.slaves import SlaveError
 from orchestrator.master.system import System
@@ -44,9 +44,10 @@ def run_monolithic(system: System, components: Callable[[], dict], step: float, 
 
     try:
         with deferred_interrupt() as interrupt:
-            solver = MonolithicSolver(components(),
-                                      [(c.source, c.target) for c in system.connections])
-            solver.initialize(0.0)
+            with at_once():                    # no step to keep whole: stop at once
+                solver = MonolithicSolver(components(),
+                                          [(c.source, c.target) for c in system.connections])
+                solver.initialize(0.0)
             observe(0, solver.outputs(plan.wanted(plan.due(0))))
             while steps < n and not interrupt["set"]:
                 try:

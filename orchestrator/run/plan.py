@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
+from orchestrator.engine.progress import phase
 from orchestrator.master.settings import RunSettings
 from orchestrator.master.system import System
 from orchestrator.results.records import Simulation
@@ -89,12 +90,15 @@ def from_scenario(scenario: Scenario, kind: str | None = None) -> RunPlan:
             "orbit": {"radius_m": physics.orbit.radius, "rate_rad_s": physics.orbit.rate}}
     plan = RunPlan(scenario.name, kind, scenario.description, head, scenario)
     fmu_dir = Path(scenario.values.get("simulation.fmu_dir", "."))
+    label = scenario.name if kind == scenario.kind else None      # a sweep's point: silent
     if kind == "simulate":
         plan.structure, plan.settings = scenario.structure(), settings_of(scenario)
-        plan.system = simulation.open_system(plan.structure, plan.settings.solver, fmu_dir,
-                                             where_in(scenario))
+        with phase(label, "building and loading the FMUs"):
+            plan.system = simulation.open_system(plan.structure, plan.settings.solver,
+                                                 fmu_dir, where_in(scenario))
     elif kind == "sweep" and scenario.dynamic and scenario.values["simulation.solver"] == "cosim":
-        _prepare_points(scenario, fmu_dir)
+        with phase(label, "building the FMUs"):
+            _prepare_points(scenario, fmu_dir)
     return plan
 
 

@@ -27,6 +27,7 @@ from orchestrator.results.records import Simulation
 from orchestrator.run.fmus import fmu_paths
 from orchestrator.safety.archive import ArchiveError
 from orchestrator.safety.errors import BadInput, MachineFailure, of_the_machine
+from orchestrator.safety.interrupts import stop_requested
 from orchestrator.scenario.structure import SystemStructure
 
 # the sums recorded: {name: the outputs of every slave it adds}
@@ -94,6 +95,8 @@ def _fmu_slave(path: Path, name: str, where: Callable[[str], str]) -> Slave:
     except (SlaveError, ArchiveError) as exc:
         raise BadInput(f"{where(name)}{exc}") from None
     except Exception as exc:             # fmpy: not a zip, no modelDescription.xml, …
+        if stop_requested():             # Ctrl-C while it loads (the first compiles)
+            raise KeyboardInterrupt from None
         if of_the_machine(exc):          # no room to extract it: the machine, not the FMU
             raise MachineFailure(f"{where(name)}{path} cannot be loaded ({exc})") from None
         raise BadInput(f"{where(name)}{path} is not a usable FMU "

@@ -5,6 +5,11 @@ how the run ended.
 
 SIGTERM (``kill``, a batch system ending a job) is handled like Ctrl-C: the run stops, its
 results are kept and the FMUs' temporary folders are removed (only SIGKILL skips that).
+
+Where there is no step to keep whole — a system's initialisation, which may take minutes (the
+Thermal's periodic start) — the first one interrupts at once (``at_once``). An FMU runs in
+this interpreter, so the KeyboardInterrupt is raised inside its code, which turns it into an
+FMI error; ``stop_requested`` tells the master that the error is the stop, not a failure.
 """
 from __future__ import annotations
 
@@ -40,7 +45,16 @@ def _handled(handler):
             signal.signal(s, h)
 
 
+_requested = {"set": False}           # a stop was asked for during this command
+
+
+def stop_requested() -> bool:
+    """Whether Ctrl-C or SIGTERM came since the command began (``stops_interrupt``)."""
+    return _requested["set"]
+
+
 def _interrupt(signum, frame):
+    _requested["set"] = True
     raise KeyboardInterrupt
 
 
@@ -48,6 +62,15 @@ def _interrupt(signum, frame):
 def stops_interrupt():
     """SIGTERM raises KeyboardInterrupt inside the block, as Ctrl-C does: a whole command
     then stops through its ``finally`` blocks (FMUs terminated, temporary folders removed)."""
+    _requested["set"] = False
+    with _handled(_interrupt):
+        yield
+
+
+@contextlib.contextmanager
+def at_once():
+    """The first Ctrl-C or SIGTERM interrupts at once inside the block (there is no step to
+    keep whole: an initialisation), whatever the handler around it."""
     with _handled(_interrupt):
         yield
 
@@ -63,6 +86,7 @@ def deferred_interrupt():
     flag = {"set": False}
 
     def handler(signum, frame):
+        _requested["set"] = True
         if flag["set"]:
             raise KeyboardInterrupt
         flag["set"] = True
@@ -91,7 +115,7 @@ def shielded():
         if not flag["set"]:
             print("\nssps: stopping once the results are written", file=sys.stderr,
                   flush=True)
-        flag["set"] = True
+        flag["set"] = _requested["set"] = True
 
     with _handled(handler):
         yield

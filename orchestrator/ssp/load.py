@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from components.ports import shown
+from orchestrator.engine.progress import phase
 from orchestrator.master.settings import RunSettings
 from orchestrator.master.strong import interface_pair
 from orchestrator.master.system import System
@@ -117,7 +118,8 @@ def load_archive(archive: str | Path, overrides: Iterable[str] = ()) -> RunPlan:
             {c.name: Element(c.name, None, c.source, c.parameters)
              for c in description.components}, tuple(description.connections))
         where = (lambda name: f"{label}: ssd:Component {name!r}: " if name else f"{label}: ")
-        slaves = load_slaves(structure, Path(folder.name), where)
+        with phase(archive.stem, "loading the FMUs"):
+            slaves = load_slaves(structure, Path(folder.name), where)
         try:
             for comp in description.components:
                 _check_connectors(comp, slaves[comp.name], label, description.units)

@@ -125,6 +125,31 @@ def test_an_exception_of_any_type_in_the_component_is_an_error(fresh, monkeypatc
     assert d.get("true_anomaly")[0] > 0.0
 
 
+@pytest.mark.parametrize("where", ["initialize", "step"])
+def test_a_keyboard_interrupt_in_the_component_is_an_error_not_fatal(fresh, monkeypatch, where):
+    """A Python host's Ctrl-C or SIGTERM handler raises KeyboardInterrupt inside our code
+    (the FMU runs in its interpreter): it took pythonfmu's fmi2Fatal path, which releases the
+    instance (a second signal during the Thermal's start was a SIGSEGV). It is fmi2Error,
+    logged as interrupted, and the instance is still terminated and freed cleanly; an
+    interrupted start is built again by the next call that needs it."""
+    def interrupted(self, *args):
+        raise KeyboardInterrupt
+    d = fresh("Environment")
+    d.fmu.setupExperiment(startTime=0.0)
+    d.fmu.enterInitializationMode()
+    if where == "step":
+        d.fmu.exitInitializationMode()
+    monkeypatch.setattr(Environment, where, interrupted)
+    status = (d.raw("fmi2ExitInitializationMode") if where == "initialize" else
+              d.raw("fmi2DoStep", 0.0, 50.0, fmi2True))
+    assert status == fmi2Error
+    assert logged(d, "interrupted (the host's Ctrl-C or SIGTERM)")
+    monkeypatch.undo()
+    if where == "initialize":
+        assert d.raw("fmi2ExitInitializationMode") == fmi2OK, "built again"
+        assert d.raw("fmi2DoStep", 0.0, 50.0, fmi2True) == fmi2OK
+
+
 def test_outputs_failing_after_a_step_are_an_error(fresh, monkeypatch):
     """The facade computes outputs on demand after doStep: a failure there is an error of the
     get, and the instance stays usable."""

@@ -68,3 +68,39 @@ def test_the_points_bar_forgets_the_cluster_start(monkeypatch):
         bar.update(done, 0)
     left = float(last_line(stream).split("s left")[0].split(",")[-1])
     assert abs(left - 80.0) < 1.0, last_line(stream)
+
+
+def _shown(stream, text):
+    """Wait (up to 60 s, the ticker's thread under load) until ``text`` is on ``stream``."""
+    import time
+
+    deadline = time.monotonic() + 60
+    while text not in stream.getvalue() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    return text in stream.getvalue()
+
+
+def test_a_start_without_steps_shows_itself_until_the_first_step():
+    """The Thermal's periodic start took minutes with nothing on the screen (the bar drew at
+    the first step): until then the bar shows that the system is initialising and for how
+    long, and that Ctrl-C stops it."""
+    stream = io.StringIO()
+    bar = Progress("run", None, stream=stream, every=0.0, quiet=0.0)
+    assert _shown(stream, "run initialising the system, ")
+    assert _shown(stream, "s (Ctrl-C stops it)")
+    bar.update(1, 10, 5.0)
+    drawn = stream.getvalue()
+    assert last_line(stream).startswith("run [###"), last_line(stream)
+    bar.close()
+    assert stream.getvalue().startswith(drawn), "nothing drawn after the first step's bar"
+
+
+def test_a_phase_shows_itself_only_once_it_lasts(monkeypatch):
+    stream = io.StringIO()
+    with progress.phase("run", "loading the FMUs", stream=stream):
+        pass
+    assert stream.getvalue() == "", "a short phase draws nothing"
+    monkeypatch.setattr(progress, "QUIET_s", 0.0)
+    with progress.phase("run", "loading the FMUs", stream=stream):
+        assert _shown(stream, "run loading the FMUs, 0 s (Ctrl-C stops it)")
+    assert stream.getvalue().endswith("\n"), "its line ended"

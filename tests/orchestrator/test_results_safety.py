@@ -329,3 +329,41 @@ def test_a_file_size_limit_while_extracting_is_a_failure_of_the_machine(tmp_path
     assert "File too large" in result.stderr and "file size limit (ulimit -f)" in \
         result.stderr and "Traceback" not in result.stderr, result.stderr
     assert not (tmp_path / "out").exists()
+
+
+SUN_PINNED = REPO / "scenarios" / "sun" / "leo_pinned.toml"
+# the Thermal's periodic start at 100 core slices and 60 ms sub-steps: ~50 s an orbit of
+# shooting, several orbits (within the caps: caps.thermal_complaint)
+SLOW_START = ["simulation.orbits=0.01", "heat_balance.core_layers=100",
+              "heat_balance.max_substep=0.06", f"simulation.fmu_dir='{FMU_DIR}'"]
+
+
+@pytest.mark.parametrize("signals", [[(signal.SIGTERM, 0.0)],
+                                     [(signal.SIGINT, 0.0), (signal.SIGINT, 0.05)]],
+                         ids=["sigterm", "ctrl_c_twice"])
+def test_a_long_initialisation_shows_itself_and_stops_at_a_signal(tmp_path, signals):
+    """SIGINT or SIGTERM during the Thermal's long start was ignored for minutes with nothing
+    shown (the flag waited for the first step), and a second one took pythonfmu's fatal
+    path: a SIGSEGV. The start shows itself after a few seconds; a signal then stops it at
+    once (exit 130, the summary incomplete, the FMUs' folders removed), two as well."""
+    out, tmp = tmp_path / "out", tmp_path / "tmp"
+    tmp.mkdir()
+    process = subprocess.Popen(
+        [sys.executable, "-m", "orchestrator.cli", "run", str(SUN_PINNED), "--out", str(out),
+         *[x for s in SLOW_START for x in ("--set", s)]],
+        stderr=subprocess.PIPE, text=True, cwd=REPO, env=_env(tmp))
+    seen, deadline = "", time.monotonic() + 600
+    shown = re.compile(r"initialising the system, \d+ s \(Ctrl-C stops it\)")
+    while not shown.search(seen) and time.monotonic() < deadline and process.poll() is None:
+        seen += process.stderr.read(1)
+    assert shown.search(seen), f"the start shows itself: {seen[-2000:]}"
+    for number, pause in signals:
+        time.sleep(pause)
+        process.send_signal(number)
+    status = process.wait(timeout=120)        # the old code went on for minutes
+    err = seen + process.stderr.read()
+    assert status == 130, err[-2000:]
+    assert "Traceback" not in err, err[-2000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is False
+    assert list(tmp.iterdir()) == [], "the FMUs' temporary folders are removed"

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import os
 import shutil
 import tempfile
 import weakref
@@ -81,6 +82,7 @@ class FMUSlave(Slave):
         self.unit_definitions = tuple(md.unitDefinitions)     # fmpy's Unit objects
         self.model_name = md.modelName
         self._can_rollback = bool(md.coSimulation.canGetAndSetFMUstate)
+        here = os.getcwd()
         try:
             fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._unzipped,
                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
@@ -88,6 +90,10 @@ class FMUSlave(Slave):
             reason = str(exc).rpartition(": ")[2] or str(exc)
             raise NotAnFMU(f"member {fmu_description.binary_member(md)} cannot be loaded "
                            f"({reason})") from None
+        finally:
+            # fmpy changes into the binary's folder to load it and, when that fails, does not
+            # change back: the process stayed in the extraction folder removed next
+            os.chdir(here)
         self._callbacks = fmi2CallbackFunctions()
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log_message)
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)

@@ -88,20 +88,18 @@ MAX_DOFS = 200_000
 
 
 def structure_complaint(params: StructureParams, dynamic: bool) -> str | None:
-    """Why the Structure of ``params`` does not fit in ``MEMORY_BUDGET`` (or has more than
-    ``MAX_DOFS``), or None."""
-    n = dof_count(params)
+    """Why the Structure of ``params`` does not fit in ``MEMORY_BUDGET``, or has more than
+    ``MAX_DOFS``, or None."""
+    n, need = dof_count(params), structure_bytes(params, dynamic)
+    mesh = f"the {params.nx} x {params.ny} panel of {params.elements_per_subpanel}² elements"
+    if need > MEMORY_BUDGET:
+        return (f"{mesh} per sub-panel ({n:,} DOFs) needs ~{need / GIB:.1f} GiB "
+                f"{'to simulate' if dynamic else 'for its equilibrium and modes'}, more than "
+                f"the {MEMORY_BUDGET / GIB:.1f} GiB a run may take on this machine")
     if n > MAX_DOFS:
-        return (f"the {params.nx} x {params.ny} panel of {params.elements_per_subpanel}² "
-                f"elements per sub-panel has {n:,} DOFs, more than the {MAX_DOFS:,} its "
-                "solves are measured to hold on this machine")
-    need = structure_bytes(params, dynamic)
-    if need <= MEMORY_BUDGET:
-        return None
-    return (f"the {params.nx} x {params.ny} panel of {params.elements_per_subpanel}² elements "
-            f"per sub-panel ({dof_count(params):,} DOFs) needs ~{need / GIB:.1f} GiB "
-            f"{'to simulate' if dynamic else 'for its equilibrium and modes'}, more than "
-            f"the {MEMORY_BUDGET / GIB:.1f} GiB a run may take on this machine")
+        return (f"{mesh} per sub-panel has {n:,} DOFs, more than the {MAX_DOFS:,} its solves "
+                "are measured to hold on this machine")
+    return None
 
 
 def run_complaint(steps: int, fields_every: int, field_values: int) -> str | None:

@@ -89,8 +89,9 @@ def test_an_fmu_that_cannot_run_here_is_bad_input(environment, tmp_path, capsys,
     scenario = tmp_path / "foreign.toml"
     scenario.write_text(SIMULATE.format(kind=kind, fmu_dir=FMU_DIR, fmu=fmu)
                         + (SWEEP if kind == "sweep" else ""))
-    out = tmp_path / "out"
+    out, here = tmp_path / "out", Path.cwd()
     assert main(["run", str(scenario), "--out", str(out), "--scheduler", "none"]) == 2
+    assert Path.cwd() == here, "fmpy left the process in the removed extraction folder"
     err = capsys.readouterr().err
     assert f"component 'Environment': {fmu}: " in err and words in err, err
     assert "Traceback" not in err and len(err) < 600, err

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import os
 import shutil
 import tempfile
 import weakref
@@ -10,7 +11,6 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Iterable, Mapping
 
-from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException, calloc, free
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Error, fmi2Integer,
@@ -18,8 +18,11 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 from fmpy.logging import addLoggerProxy
 
 from components.ports import Port, Range, finite_floats
+from orchestrator.master import fmu_description
+from orchestrator.master.fmu_description import NotAnFMU
 from orchestrator.master.slaves import Slave, SlaveError
 from orchestrator.safety import archive
+from orchestrator.safety.interrupts import stop_requested
 
 _CAUSALITIES = ("parameter", "input", "output")
 _TYPES = ("Real", "Integer", "String")
@@ -46,7 +49,10 @@ class FMUSlave(Slave):
     Rollback is offered only if the model description declares ``canGetAndSetFMUstate``
     (pythonfmu answers ``getFMUstate`` even when it does not). The FMU's log messages are
     collected in ``log`` as (status, message); a failed call or a non-OK ``doStep`` raises
-    SlaveError with the messages logged since the call began.
+    SlaveError with the messages logged since the call began — or KeyboardInterrupt when
+    Ctrl-C or SIGTERM came during the command (``interrupts.stop_requested``): a pythonfmu
+    FMU runs in this interpreter, and the interrupt raised inside its code comes back as an
+    FMI error.
     """
 
     def __init__(self, path: str | Path, name: str):
@@ -69,13 +75,25 @@ class FMUSlave(Slave):
         """Extract the FMU within ``archive.FMU_LIMITS`` (ArchiveError: bad input), read its
         model description from the extracted folder and instantiate it."""
         archive.extract(self.path, Path(self._unzipped), archive.FMU_LIMITS)
-        md = read_model_description(self._unzipped)
+        md = fmu_description.read(self.path, Path(self._unzipped))
         self._variables = {v.name: v for v in md.modelVariables
                            if v.causality in _CAUSALITIES and v.type in _TYPES}
         self._ports = {n: _port_of(v) for n, v in self._variables.items()}
+        self.unit_definitions = tuple(md.unitDefinitions)     # fmpy's Unit objects
+        self.model_name = md.modelName
         self._can_rollback = bool(md.coSimulation.canGetAndSetFMUstate)
-        fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._unzipped,
-                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        here = os.getcwd()
+        try:
+            fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._unzipped,
+                            modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        except Exception as exc:          # fmpy: "Failed to load shared library …: reason"
+            reason = str(exc).rpartition(": ")[2] or str(exc)
+            raise NotAnFMU(f"member {fmu_description.binary_member(md)} cannot be loaded "
+                           f"({reason})") from None
+        finally:
+            # fmpy changes into the binary's folder to load it and, when that fails, does not
+            # change back: the process stayed in the extraction folder removed next
+            os.chdir(here)
         self._callbacks = fmi2CallbackFunctions()
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log_message)
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
@@ -105,6 +123,8 @@ class FMUSlave(Slave):
         try:
             result = function(*args, **kwargs)
         except FMICallException as error:
+            if stop_requested():        # the FMU's code took our KeyboardInterrupt
+                raise KeyboardInterrupt from error
             raise SlaveError(self.name, self._time, self._messages(first, str(error))) from error
         self._status(fmi2OK, function.__name__, first)       # fmpy raised for a bad status
         return result
@@ -163,6 +183,8 @@ class FMUSlave(Slave):
         log's length before the call), with the messages logged since."""
         if status > fmi2Warning or (len(self.log) > first
                                     and any(s >= fmi2Error for s, _ in self.log[first:])):
+            if stop_requested():        # Ctrl-C or SIGTERM inside the FMU's code: the stop
+                raise KeyboardInterrupt
             raise SlaveError(self.name, self._time,
                              self._messages(first, f"{function} returned status {status}"))
 
@@ -265,6 +287,10 @@ class FMUSlave(Slave):
         try:
             if fmu is not None and self._initialized:
                 self._call(fmu.terminate)
+        except KeyboardInterrupt:
+            if not stop_requested():
+                raise
+            # stopping already: an FMU stopped in its initialisation cannot terminate
         finally:
             if fmu is not None:
                 fmu.freeInstance()
@@ -297,6 +323,6 @@ def _start_of(variable) -> Any:
 def model_ports(path: str | Path) -> dict[str, Port]:
     """The ports of the FMU file ``path`` as its modelDescription.xml declares them (only the
     XML is read: nothing is extracted or instantiated)."""
-    md = read_model_description(str(path))
+    md = fmu_description.read(Path(path))
     return {v.name: _port_of(v) for v in md.modelVariables
             if v.causality in _CAUSALITIES and v.type in _TYPES}

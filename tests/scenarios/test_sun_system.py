@@ -157,15 +157,18 @@ def paper_thermal():
     sys.path.remove(str(TOY))
 
 
-def test_the_sun_machinery_with_the_papers_profile_is_fig19b(paper_thermal):
+def test_the_sun_machinery_with_the_papers_profile_is_fig19b(paper_thermal, tmp_path):
     """The original panel's sun scenario with the radiation pressure off and, in the Thermal's
     place, every connection kept, a component that outputs the paper's Fig. 16 profile of the
     true anomaly the Sun's direction gives: the new component in place of the prescribed
     profile changes nothing when it computes the same δT. One orbit through the FMUs against
     fig19b's: δT equal to 1e-14 K (the anomaly through atan2 of the Sun's direction, not
     ν0 + n t), the angles to 1e-9 rad (round-off carried through the slack switching; measured
-    below 1e-12)."""
-    sun = simulated(load(SUN / "leo_original.toml", [
+    below 1e-12). The scenario's [heat_balance] goes: no Thermal reads it here."""
+    original = tmp_path / "leo_original.toml"
+    text = (SUN / "leo_original.toml").read_text()
+    original.write_text(text.replace("[heat_balance]\ncore_conductance = 50.0", ""))
+    sun = simulated(load(original, [
         "simulation.orbits=1", "radiation.pressure='off'",
         "system.components={Thermal='PaperThermal'}"]), progress=False)
     paper = simulated(load(FIG19B, ["simulation.orbits=1"]), progress=False)
@@ -199,9 +202,18 @@ def test_the_original_panel_in_the_sun_has_no_stable_start(tmp_path, capsys):
     ("sun.beta_angle=2.0", ("sun.beta_angle = 2.0", "must be in")),
     ("sun.beta_angle=-1.6", ("sun.beta_angle = -1.6", "must be in")),
     ("heat_balance.top_absorptance=-0.1", ("heat_balance.top_absorptance = -0.1", "[0, 1]")),
-    ("heat_balance.bottom_emissivity=-0.5", ("heat_balance.bottom_emissivity = -0.5", "(0, 1]")),
-    ("heat_balance.core_conductance=0.0", ("heat_balance.core_conductance = 0.0", "must be > 0")),
-    ("heat_balance.core_conductance=-3.0", ("heat_balance.core_conductance = -3.0", "must be > 0")),
+    ("heat_balance.bottom_emissivity=-0.5",
+     ("heat_balance.bottom_emissivity = -0.5", "[0.001, 1]")),
+    ("heat_balance.core_conductance=0.0",
+     ("heat_balance.core_conductance = 0.0", "must be in (0, 1e+06]")),
+    ("heat_balance.core_conductance=-3.0",
+     ("heat_balance.core_conductance = -3.0", "must be in (0, 1e+06]")),
+    # 1e30 ended in 'float division by zero', a tiny emissivity likewise (issue 22)
+    ("heat_balance.core_conductance=1e30",
+     ("heat_balance.core_conductance = 1e+30", "must be in (0, 1e+06]")),
+    ("heat_balance.top_emissivity=1e-300", ("heat_balance.top_emissivity = 1e-300", "[0.001, 1]")),
+    ("heat_balance.core_layers=100000000",
+     ("heat_balance.core_layers = 100000000", "must be in [0, 100]")),
     ("system.preset='moon'", ("system.preset = 'moon'", "paper, sun")),
     # a rule only the component's constructor knows, checked when the scenario is validated
     ("system.parameters={Attitude={Ixx=0.0}}", ("Ixx = 0.0 kg m2", "must be > 0")),

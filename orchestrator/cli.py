@@ -4,8 +4,9 @@ build``, ``ssps linearize`` — and the only place where an outcome becomes an e
 Exit status: 0 success; 2 bad input (``BadInput``: message on stderr, nothing written): a bad
 key or value, a number out of its range or beyond the machine's caps, a bad profile file, SSP
 archive or FMU, an unwritable results folder or one in use by another run, an unreachable
-scheduler; 1 a failure during the run (message on stderr; ``summary.json`` records it,
-``complete: false``); 130 a run stopped by Ctrl-C or SIGTERM (what was computed is kept,
+scheduler; 1 a failure during the run, or of the machine (a full disk, ``ulimit -f``, also
+while an FMU is extracted: ``MachineFailure``) (message on stderr; ``summary.json`` records it,
+``complete: false``, when a run had begun); 130 a run stopped by Ctrl-C or SIGTERM (what was computed is kept,
 ``complete: false``).
 """
 from __future__ import annotations
@@ -16,7 +17,7 @@ import sys
 import traceback
 from pathlib import Path
 
-from orchestrator.safety.errors import BadInput
+from orchestrator.safety.errors import BadInput, MachineFailure, of_the_machine
 from orchestrator.safety.folders import check_writable
 from orchestrator.safety.interrupts import stops_interrupt
 
@@ -34,6 +35,9 @@ def main(argv: list[str] | None = None) -> int:
     except BadInput as exc:
         print(f"ssps: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except MachineFailure as exc:
+        print(f"ssps: {exc}", file=sys.stderr)
+        return EXIT_FAILED
     except KeyboardInterrupt:
         print("ssps: interrupted (Ctrl-C or SIGTERM)", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -55,36 +59,47 @@ def _run(args: argparse.Namespace) -> int:
     the system is loaded (each FMU once) before the folder is claimed."""
     # Imported after the arguments: bad input is reported without loading the solvers.
     from orchestrator.engine.cluster import engine_for
-    from orchestrator.run.folder import run_into
+    from orchestrator.run.folder import OUTPUTS, run_into
 
-    plan, out = _plan(args.scenario, args.set, args.out)
-    with plan:
-        engine = engine_for(plan.kind == "sweep", args.scheduler)  # unreachable: exit 2
-        try:
-            with engine:
-                summary = run_into(plan, out, draw_apart=True)     # busy folder: exit 2
-        except BadInput:
+    plan, out = _plan(args.scenario, args.set, args.out, OUTPUTS)
+    summary = None
+    try:
+        with plan:
+            engine = engine_for(plan.kind == "sweep", args.scheduler)  # unreachable: exit 2
+            try:
+                with engine:
+                    summary = run_into(plan, out, draw_apart=True)  # a busy folder: exit 2
+            except (BadInput, MachineFailure):
+                raise
+            except Exception as exc:
+                if not of_the_machine(exc):            # a full disk says so in one line
+                    traceback.print_exc()
+                print(f"ssps: {plan.name}: {type(exc).__name__}: {exc}", file=sys.stderr)
+                return EXIT_FAILED
+    except KeyboardInterrupt:
+        if summary is None:
             raise
-        except Exception:
-            traceback.print_exc()
-            return EXIT_FAILED
+        # summary.json was written: the run's outcome is what it says, not the stop
+        print(f"ssps: {plan.name}: stopped while closing, after summary.json was written",
+              file=sys.stderr)
     return _status(plan.name, summary, out)
 
 
-def _plan(path: Path, overrides: list[str], out: Path | None):
-    """(the run plan of the scenario file or SSP archive ``path``, its results folder)."""
+def _plan(path: Path, overrides: list[str], out: Path | None, outputs: tuple[str, ...]):
+    """(the run plan of the scenario file or SSP archive ``path``, its results folder),
+    the folder checked before the plan is made (writable, none of the ``outputs`` a folder)."""
     if path.suffix.lower() == ".ssp":
         from orchestrator.ssp.load import load_archive
 
         out = out or DEFAULT_RESULTS / path.stem
-        check_writable(out)
+        check_writable(out, outputs=outputs)
         return load_archive(path, overrides), out
     from orchestrator.run.plan import from_scenario
     from orchestrator.scenario.file import load
 
     scenario = load(path, overrides)
     out = out or DEFAULT_RESULTS / scenario.name
-    check_writable(out)
+    check_writable(out, outputs=outputs)
     return from_scenario(scenario), out
 
 
@@ -156,6 +171,20 @@ def _folder(text: str) -> Path:
     return Path(text)
 
 
+def _scheduler(text: str) -> str:
+    """A ``--scheduler`` argument: ``none``, or a Dask scheduler address checked now
+    (``engine.scheduler.checked_address``: '' ran a local cluster without a word)."""
+    from orchestrator.engine.cluster import SERIAL
+    from orchestrator.engine.scheduler import checked_address
+
+    if text == SERIAL:
+        return text
+    try:
+        return checked_address(text)
+    except BadInput as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("--scheduler ")) from None
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="ssps", description="Co-simulation of a large planar space structure suspended "
@@ -168,7 +197,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="results folder (default results/<scenario name>)")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                      help="override a dotted key with a TOML value, e.g. tethers.diameter=2e-4")
-    run.add_argument("--scheduler", metavar="ADDRESS",
+    run.add_argument("--scheduler", metavar="ADDRESS", type=_scheduler,
                      help="a sweep's points on the Dask scheduler at ADDRESS (tcp://host:port); "
                      "default: an embedded 2-worker LocalCluster; 'none': serially")
     run.set_defaults(command=_run)

@@ -26,7 +26,8 @@ from orchestrator.master.system import System, SystemStructureError
 from orchestrator.results.records import Simulation
 from orchestrator.run.fmus import fmu_paths
 from orchestrator.safety.archive import ArchiveError
-from orchestrator.safety.errors import BadInput
+from orchestrator.safety.errors import BadInput, MachineFailure, of_the_machine
+from orchestrator.safety.interrupts import stop_requested
 from orchestrator.scenario.structure import SystemStructure
 
 # the sums recorded: {name: the outputs of every slave it adds}
@@ -83,13 +84,21 @@ def terminate(slaves: dict[str, Slave]) -> None:
 
 
 def _fmu_slave(path: Path, name: str, where: Callable[[str], str]) -> Slave:
-    from orchestrator.master.fmu_slave import FMUSlave     # fmpy: only to load an FMU
+    from orchestrator.master.fmu_slave import FMUSlave, NotAnFMU   # fmpy: only to load one
 
     try:
         return FMUSlave(path, name)
+    except MachineFailure:
+        raise
+    except NotAnFMU as exc:
+        raise BadInput(f"{where(name)}{path}: {exc}") from None
     except (SlaveError, ArchiveError) as exc:
         raise BadInput(f"{where(name)}{exc}") from None
     except Exception as exc:             # fmpy: not a zip, no modelDescription.xml, …
+        if stop_requested():             # Ctrl-C while it loads (the first compiles)
+            raise KeyboardInterrupt from None
+        if of_the_machine(exc):          # no room to extract it: the machine, not the FMU
+            raise MachineFailure(f"{where(name)}{path} cannot be loaded ({exc})") from None
         raise BadInput(f"{where(name)}{path} is not a usable FMU "
                        f"({type(exc).__name__}: {exc})") from None
 

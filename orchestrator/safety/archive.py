@@ -22,7 +22,7 @@ import zlib
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
-from orchestrator.safety.errors import BadInput
+from orchestrator.safety.errors import BadInput, MachineFailure, of_the_machine
 
 MIB = 2 ** 20
 CHUNK = MIB                    # bytes inflated at a time
@@ -49,8 +49,10 @@ class ZipLimits:
     ratio: float
 
 
-# Ours: an FMU of 65 members, 1.06 MB uncompressed, the largest member 346 kB, the highest
-# ratio 16 : 1 (the Structure's modelDescription.xml); an SSP archive of 4 members, 1.3 MB.
+# Ours: an FMU of at most 112 members, 10.7 MB uncompressed (the Structure with the compiled
+# kernels it carries, its build compiling them; 84 and 5.2 MB when they were in the store),
+# the largest member 1.75 MB, the highest ratio 28 : 1 (the Structure's modelDescription.xml);
+# the fig19b SSP archive: 7 members, 3.2 MB.
 # A C FMU with binaries for three platforms is tens of MB, a Python FMU bundling its
 # packages up to a few hundred MB in thousands of files. Deflate reaches 1032 : 1 on
 # repeated bytes, XML and binaries stay under 50 : 1. An SSP run extracts its archive and
@@ -172,6 +174,9 @@ def _inflate(zf: zipfile.ZipFile, member: zipfile.ZipInfo, target: Path, limits:
     except (zipfile.BadZipFile, zlib.error, EOFError, NotImplementedError, RuntimeError) as exc:
         raise ArchiveError(f"{where}: corrupt ({exc})") from None
     except OSError as exc:
+        if of_the_machine(exc):                 # a full disk, ulimit -f: not the archive's
+            raise MachineFailure(f"{where}: cannot be extracted ({exc.strerror}): this "
+                                 "machine's disk or file size limit (ulimit -f)") from None
         raise ArchiveError(f"{where}: cannot be written ({exc.strerror})") from None
     if written != member.file_size:
         raise ArchiveError(f"{where}: {written:,} bytes inflated, its header declares "

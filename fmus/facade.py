@@ -24,7 +24,10 @@ state machine is ``fmus.phases``; a call out of it is an error):
   set at a communication point act over the next step only (no direct feedthrough).
 
 No exception leaves a callback: pythonfmu 0.7's C wrapper turns one into ``fmi2Fatal`` and
-releases the Python instance, which later crashes the host. Every failure is logged with
+releases the Python instance, which later crashes the host. That includes the
+KeyboardInterrupt a Python host's Ctrl-C handler raises inside our code (``access.CAUGHT``):
+the call is logged as interrupted and returns fmi2Error, and a model whose construction was
+interrupted is built again at the next call that needs it. Every failure is logged with
 status error and its message instead, and our binary (``fmus/shim.c``) returns fmi2Error for
 a call that logged one; a failed ``doStep`` leaves the instance in the ``error`` state, from
 which ``fmi2SetFMUstate`` (a rollback) or ``fmi2Reset`` lead out.
@@ -33,16 +36,20 @@ from __future__ import annotations
 
 import ctypes
 import importlib
+import logging
 import pkgutil
+import sys
+import weakref
 from typing import Any, ClassVar
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
 
 import components
+from components import kernel_cache
 from components.ports import Port, PortedComponent
 from fmus import fmu_state, phases, state_format
-from fmus.access import VARIABLE_TYPES, VariableAccess
+from fmus.access import CAUGHT, VARIABLE_TYPES, VariableAccess
 
 def _import_all_components() -> None:
     """Import every module of ``components`` now, while this FMU's copy of it exists.
@@ -56,6 +63,31 @@ def _import_all_components() -> None:
 
 
 _import_all_components()
+
+
+class _KernelLog(logging.Handler):
+    """The kernel cache's messages (compiling for this CPU, a cached kernel dropped) in the
+    log of the instance whose call they came in: a warning as fmi2Warning, the rest as fmi2OK
+    (seen with debug logging); outside a call, a warning on stderr. Not passed on to the
+    host's own logging (its handlers would print each kernel compiled)."""
+
+    def __init__(self):
+        super().__init__(logging.INFO)
+        self.slave = lambda: None
+
+    def emit(self, record: logging.LogRecord) -> None:
+        slave, message = self.slave(), record.getMessage()
+        if slave is not None:
+            slave.log(f"{slave.instance_name}: {message}", Fmi2Status.warning
+                      if record.levelno >= logging.WARNING else Fmi2Status.ok)
+        elif record.levelno >= logging.WARNING:
+            print(f"ssps-cosim: {message}", file=sys.stderr, flush=True)
+
+
+_KERNEL_LOG = _KernelLog()
+kernel_cache.log.addHandler(_KERNEL_LOG)
+kernel_cache.log.setLevel(logging.INFO)
+kernel_cache.log.propagate = False
 
 
 def offset_wrapper_decref(namespace: dict) -> None:
@@ -122,6 +154,10 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
         return {p.name: self.values[p.name] for p in self.component.ports(causality)}
 
     def _fail(self, call: str, error: BaseException) -> None:
+        if isinstance(error, KeyboardInterrupt):
+            self.log(f"{self.instance_name}: {call} interrupted (the host's Ctrl-C or SIGTERM)",
+                     Fmi2Status.error)
+            return
         self.log(f"{self.instance_name}: {call} failed: {error}", Fmi2Status.error)
 
     # ------------------------------------------------------------ outputs
@@ -147,11 +183,12 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
         fresh = self._fresh
         if fresh is None or self.model is None:
             return
+        _KERNEL_LOG.slave = weakref.ref(self)
         missing = [n for n in names if n not in fresh]
         if missing:
             try:
                 self.values.update(self.model.outputs(missing))
-            except Exception as error:
+            except CAUGHT as error:
                 self._fail("outputs after doStep", error)
                 return
             fresh.update(missing)
@@ -163,7 +200,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
         try:
             phases.check("fmi2SetupExperiment", self.phase)
             self.start_time = float(start_time)
-        except Exception as error:
+        except CAUGHT as error:
             self._fail("fmi2SetupExperiment", error)
 
     def enter_initialization_mode(self) -> None:
@@ -171,7 +208,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
         try:
             phases.check("fmi2EnterInitializationMode", self.phase)
             self.phase = phases.INITIALIZATION
-        except Exception as error:
+        except CAUGHT as error:
             self._fail("fmi2EnterInitializationMode", error)
 
     def _build_key(self) -> tuple:
@@ -191,6 +228,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
                       and self._built_from[2] == self.start_time)
         self._built_from = self._build_key()
         self._parameters_rejected = True
+        _KERNEL_LOG.slave = weakref.ref(self)
         try:
             # only the inputs changed: initialise the same component again (it keeps what
             # does not depend on them, e.g. the Structure's equilibrium when only θ̈ changed)
@@ -201,6 +239,9 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
             model.initialize(self.start_time)
             self.model = model
             self._cache_outputs()
+        except KeyboardInterrupt:
+            self._built_from = None             # built again when next needed
+            raise
         except Exception as error:
             self.model, self.init_error, self._digest = None, error, None
             self.values.update({p.name: p.start for p in self.component.ports("output")})
@@ -235,7 +276,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
                          f"far cannot start the model ({self.init_error}); it starts at the "
                          f"first fmi2DoStep from the inputs set for that step",
                          Fmi2Status.warning)
-        except Exception as error:
+        except CAUGHT as error:
             self._fail("fmi2ExitInitializationMode", error)
 
     def _restart_changed(self, current_time: float) -> None:
@@ -257,6 +298,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
     def do_step(self, current_time: float, step_size: float) -> bool:
         """Advance the component from ``current_time`` by ``step_size`` [s]; False on failure
         (logged: the binary returns fmi2Error)."""
+        _KERNEL_LOG.slave = weakref.ref(self)
         try:
             phases.check("fmi2DoStep", self.phase)
             phases.check_step(current_time, step_size, self.start_time)
@@ -268,7 +310,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
                 self._pending.clear()
             self.model.step(current_time, step_size)
             self._fresh = set()
-        except Exception as error:
+        except CAUGHT as error:
             if self.phase == phases.STEP_COMPLETE:
                 self.phase = phases.ERROR
             self._fail(f"doStep at t = {current_time!r} s", error)
@@ -279,7 +321,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
         try:
             phases.check("fmi2Terminate", self.phase)
             self.phase = phases.TERMINATED
-        except Exception as error:
+        except CAUGHT as error:
             self._fail("fmi2Terminate", error)
 
     # ------------------------------------------------------------ FMU state
@@ -291,7 +333,7 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
                     "model": None if self.model is None else self.model.get_state(),
                     "values": {name: self.values[name] for name in self._settable},
                     "pending": dict(self._pending)}
-        except Exception as error:
+        except CAUGHT as error:
             self._fail("fmi2GetFMUstate", error)
             return {"invalid": f"the state could not be saved: {error}"}
 
@@ -306,19 +348,19 @@ class ComponentSlave(VariableAccess, Fmi2Slave):
             self._fresh = set()                          # outputs of the restored state
             if self.phase == phases.ERROR:
                 self.phase = phases.STEP_COMPLETE
-        except Exception as error:
+        except CAUGHT as error:
             self._fail("fmi2SetFMUstate", error)
 
     @staticmethod
     def _fmu_state_to_bytes(state: dict) -> bytes:
         try:
             return state_format.to_bytes(state)
-        except Exception as error:        # restores as a state that says why it cannot
+        except CAUGHT as error:        # restores as a state that says why it cannot
             return state_format.to_bytes({"invalid": f"the state was not serialisable: {error}"})
 
     @classmethod
     def _fmu_state_from_bytes(cls, data: bytes) -> dict:
         try:
             return state_format.from_bytes(data, cls.state_records)
-        except Exception as error:
+        except CAUGHT as error:
             return {"invalid": f"fmi2DeSerializeFMUstate: {error}"}

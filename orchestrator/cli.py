@@ -1,21 +1,24 @@
 """The ``ssps`` command — ``ssps run``, ``ssps converge``, ``ssps reproduce``, ``ssps
-export-ssp``, ``ssps fmus build`` — and the only place where an outcome becomes an exit status.
+export-ssp``, ``ssps fmus build``, ``ssps linearize`` — and the only place where an outcome
+becomes an exit status.
 
 Exit status: 0 success; 2 bad input (``BadInput``: message on stderr, nothing written): a bad
 key or value, a number out of its range or beyond the machine's caps, a bad profile file, SSP
 archive or FMU, an unwritable results folder or one in use by another run, an unreachable
-scheduler; 1 a failure during the run (message on stderr; ``summary.json`` records it,
-``complete: false``); 130 a run stopped by Ctrl-C or SIGTERM (what was computed is kept,
+scheduler; 1 a failure during the run, or of the machine (a full disk, ``ulimit -f``, also
+while an FMU is extracted: ``MachineFailure``) (message on stderr; ``summary.json`` records it,
+``complete: false``, when a run had begun); 130 a run stopped by Ctrl-C or SIGTERM (what was computed is kept,
 ``complete: false``).
 """
 from __future__ import annotations
 
 import argparse
+import gc
 import sys
 import traceback
 from pathlib import Path
 
-from orchestrator.safety.errors import BadInput
+from orchestrator.safety.errors import BadInput, MachineFailure, of_the_machine
 from orchestrator.safety.folders import check_writable
 from orchestrator.safety.interrupts import stops_interrupt
 
@@ -33,23 +36,38 @@ def main(argv: list[str] | None = None) -> int:
     except BadInput as exc:
         print(f"ssps: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except MachineFailure as exc:
+        print(f"ssps: {exc}", file=sys.stderr)
+        return EXIT_FAILED
     except KeyboardInterrupt:
         print("ssps: interrupted (Ctrl-C or SIGTERM)", file=sys.stderr)
         return EXIT_INTERRUPTED
+
+
+def entry_point(argv: list[str] | None = None) -> int:
+    """The ``ssps`` executable: ``main``, then an exit without the interpreter's last
+    collection of cycles (``gc.freeze``), which walked every object the run made — numba's
+    compiler, the FMUs, the records — to free memory the exit frees anyway: 0.5 s of the
+    end of every run on a loaded machine (0.74 → 0.25 s from the run's end to its exit)."""
+    status = main(argv)
+    gc.freeze()
+    return status
 
 
 def _run(args: argparse.Namespace) -> int:
     """``ssps run FILE``: a scenario file or an SSP archive, as one run plan, into its folder.
     Bad input is found before anything is written: the folder is checked before any work,
     the system is loaded (each FMU once) before the folder is claimed."""
-    plan, out = _plan(args.scenario, args.set, args.out)
-    with plan:
-        return _execute(plan, out, args.scheduler, plan.parallel)
+    from orchestrator.run.folder import OUTPUTS
+
+    plan, out = _plan(args.scenario, args.set, args.out, OUTPUTS)
+    return _execute(plan, out, args.scheduler, plan.parallel, draw_apart=True)
 
 
 def _converge(args: argparse.Namespace) -> int:
     """``ssps converge FILE``: a simulate scenario rerun at h, h/2, h/4 … over its
     predictable window (``run.step_convergence``), its runs on the engine."""
+    from orchestrator.run.folder import OUTPUTS
     from orchestrator.run.plan import from_scenario
     from orchestrator.run.step_convergence import checked_runner
     from orchestrator.scenario.file import load
@@ -57,44 +75,57 @@ def _converge(args: argparse.Namespace) -> int:
     scenario = load(args.scenario, args.set)
     runner = checked_runner(scenario, args.levels, args.orbits)     # bad input: exit 2
     out = args.out or DEFAULT_RESULTS / f"{scenario.name}_convergence"
-    check_writable(out)
-    with from_scenario(scenario) as plan:        # its system loads: bad input before work
-        return _execute(plan, out, args.scheduler, True, runner)
+    check_writable(out, outputs=OUTPUTS)
+    return _execute(from_scenario(scenario), out, args.scheduler, True, runner)
 
 
-def _execute(plan, out: Path, scheduler: str | None, parallel: bool, runner=None) -> int:
-    """Run ``plan`` (with ``runner``, or its kind's) into ``out`` on the engine of
-    ``scheduler`` (serial unless ``parallel``); the exit status."""
+def _execute(plan, out: Path, scheduler: str | None, parallel: bool, runner=None,
+             draw_apart: bool = False) -> int:
+    """Run ``plan`` (with ``runner``, or its kind's; ``run_into``'s ``draw_apart``) into
+    ``out`` on the engine of ``scheduler`` (serial unless ``parallel``), the plan closed after;
+    the exit status."""
     # Imported after the arguments: bad input is reported without loading the solvers.
     from orchestrator.engine.cluster import engine_for
     from orchestrator.run.folder import run_into
 
-    engine = engine_for(parallel, scheduler)               # unreachable: exit 2
+    engine = engine_for(parallel, scheduler)                   # unreachable: exit 2
+    summary = None
     try:
-        with engine:
-            summary = run_into(plan, out, runner)           # a busy folder: exit 2
-    except BadInput:
-        raise
-    except Exception:
-        traceback.print_exc()
-        return EXIT_FAILED
+        with plan:
+            try:
+                with engine:
+                    summary = run_into(plan, out, runner, draw_apart)  # a busy folder: exit 2
+            except (BadInput, MachineFailure):
+                raise
+            except Exception as exc:
+                if not of_the_machine(exc):            # a full disk says so in one line
+                    traceback.print_exc()
+                print(f"ssps: {plan.name}: {type(exc).__name__}: {exc}", file=sys.stderr)
+                return EXIT_FAILED
+    except KeyboardInterrupt:
+        if summary is None:
+            raise
+        # summary.json was written: the run's outcome is what it says, not the stop
+        print(f"ssps: {plan.name}: stopped while closing, after summary.json was written",
+              file=sys.stderr)
     return _status(plan.name, summary, out)
 
 
-def _plan(path: Path, overrides: list[str], out: Path | None):
-    """(the run plan of the scenario file or SSP archive ``path``, its results folder)."""
+def _plan(path: Path, overrides: list[str], out: Path | None, outputs: tuple[str, ...]):
+    """(the run plan of the scenario file or SSP archive ``path``, its results folder),
+    the folder checked before the plan is made (writable, none of the ``outputs`` a folder)."""
     if path.suffix.lower() == ".ssp":
         from orchestrator.ssp.load import load_archive
 
         out = out or DEFAULT_RESULTS / path.stem
-        check_writable(out)
+        check_writable(out, outputs=outputs)
         return load_archive(path, overrides), out
     from orchestrator.run.plan import from_scenario
     from orchestrator.scenario.file import load
 
     scenario = load(path, overrides)
     out = out or DEFAULT_RESULTS / scenario.name
-    check_writable(out)
+    check_writable(out, outputs=outputs)
     return from_scenario(scenario), out
 
 
@@ -143,12 +174,41 @@ def _fmus_build(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _linearize(args: argparse.Namespace) -> int:
+    from orchestrator.run.linearize import command
+
+    return command(args.scenario, args.out, args.set, args.node, args.output)
+
+
+def _node(text: str) -> tuple[int, int]:
+    """A tether node ``i,j``."""
+    try:
+        i, j = (int(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a node i,j") from None
+    return i, j
+
+
 def _folder(text: str) -> Path:
     """A folder argument; '' is refused (it meant the current folder, whose summary.json a
     run then deleted)."""
     if not text.strip():
         raise argparse.ArgumentTypeError(f"{text!r} is not a folder name")
     return Path(text)
+
+
+def _scheduler(text: str) -> str:
+    """A ``--scheduler`` argument: ``none``, or a Dask scheduler address checked now
+    (``engine.scheduler.checked_address``: '' ran a local cluster without a word)."""
+    from orchestrator.engine.cluster import SERIAL
+    from orchestrator.engine.scheduler import checked_address
+
+    if text == SERIAL:
+        return text
+    try:
+        return checked_address(text)
+    except BadInput as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("--scheduler ")) from None
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -163,7 +223,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="results folder (default results/<scenario name>)")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                      help="override a dotted key with a TOML value, e.g. tethers.diameter=2e-4")
-    run.add_argument("--scheduler", metavar="ADDRESS",
+    run.add_argument("--scheduler", metavar="ADDRESS", type=_scheduler,
                      help="a sweep's points or an ensemble's members on the Dask scheduler at "
                      "ADDRESS (tcp://host:port); "
                      "default: an embedded 2-worker LocalCluster; 'none': serially")
@@ -181,7 +241,7 @@ def _parser() -> argparse.ArgumentParser:
     converge.add_argument("--orbits", type=float, metavar="X",
                           help="the window in orbits (default: up to the earliest horizon of "
                           "a twin at h)")
-    converge.add_argument("--scheduler", metavar="ADDRESS",
+    converge.add_argument("--scheduler", metavar="ADDRESS", type=_scheduler,
                           help="the runs on the Dask scheduler at ADDRESS; default: an "
                           "embedded 2-worker LocalCluster; 'none': serially")
     converge.set_defaults(command=_converge)
@@ -198,6 +258,19 @@ def _parser() -> argparse.ArgumentParser:
                                      "component (skipped when newer than its sources)")
     build.add_argument("--out", type=_folder, help="folder (default fmus/dist)")
     build.set_defaults(command=_fmus_build)
+    linear = commands.add_parser("linearize", help="the linear model (A, B, C, D) of a simulate "
+                                 "scenario's system about its equilibrium: .npz and .mat")
+    linear.add_argument("scenario", type=Path, help="scenario TOML file (kind simulate)")
+    linear.add_argument("--out", type=_folder,
+                        help="results folder (default results/<scenario name>_linear)")
+    linear.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a dotted key, e.g. tethers.diameter=2e-4")
+    linear.add_argument("--node", action="append", type=_node, metavar="I,J",
+                        help="a tether node whose w and tension are outputs (repeatable; "
+                        "default: the centre, a corner and two edge middles)")
+    linear.add_argument("--output", action="append", default=[], metavar="NAME",
+                        help="another output by name, e.g. Structure.torque_y")
+    linear.set_defaults(command=_linearize)
     export = commands.add_parser("export-ssp", help="write a simulate scenario as an SSP 1.0 "
                                  "archive (SystemStructure.ssd + the FMUs in resources/)")
     export.add_argument("scenario", type=Path, help="scenario TOML file (kind simulate)")
@@ -209,4 +282,4 @@ def _parser() -> argparse.ArgumentParser:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(entry_point())

@@ -9,7 +9,8 @@ from pathlib import Path
 from typing import Any
 
 from orchestrator.engine.cluster import DaskEngine
-from orchestrator.report import induced
+from orchestrator.report import control as report_control
+from orchestrator.report import induced, mesh_dynamics
 from orchestrator.report import predictability as report_predictability
 from orchestrator.report import sun as report_sun
 from orchestrator.report.convergence import convergence_section
@@ -52,9 +53,10 @@ _TABLE1_OURS = {
 
 
 def reproduce(out_dir: str | Path, overrides: list[str] = ()) -> bool:
-    """Run the paper scenarios, then those of the Sun (``report_sun``), each simulation with
-    its twin, then the ensembles (``report_predictability``), into ``out_dir/<name>/`` on one
-    LocalCluster, and write ``out_dir/report.md``.
+    """Run the paper scenarios, then those of the Sun (``report_sun``) and of attitude control
+    (``report_control``), each simulation with its twin, then the ensembles
+    (``report_predictability``), into ``out_dir/<name>/`` on one LocalCluster, and write
+    ``out_dir/report.md``.
 
     ``overrides`` (``key=value``) apply to every scenario that has the key, e.g.
     ``simulation.orbits=0.1`` for a quick pass over the dynamics. The report ends with the
@@ -69,29 +71,36 @@ def reproduce(out_dir: str | Path, overrides: list[str] = ()) -> bool:
     scenarios = [load(p, twin(load(p)) + _applicable(p, overrides)) for p in paths]
     sun = [load(p, twin(load(p)) + _applicable(p, overrides))
            for p in report_sun.scenario_paths()]
+    control = [load(p, twin(load(p)) + _applicable(p, overrides))
+               for p in report_control.scenario_paths()]
     ensembles = [load(p, _applicable(p, overrides))
                  for p in report_predictability.scenario_paths()]
     # one LocalCluster for the twins, the ensembles and the sweeps
     with claimed(Path(out_dir)) as out, DaskEngine():
         summaries = {s.name: log.timed(s.name, _run, s, out) for s in scenarios}
         sun_runs = {s.name: (s, log.timed(s.name, _run, s, out)) for s in sun}
+        control_runs = {s.name: (s, log.timed(s.name, _run, s, out)) for s in control}
         ensemble_runs = {s.name: (s, log.timed(s.name, _run, s, out)) for s in ensembles}
         _progress("thermally induced motion (the runs without δT)")
         derived = log.timed("thermally induced motion", _with_induced, scenarios, summaries,
                             out)
         _progress("mesh convergence")
-        convergence = log.timed("mesh convergence", convergence_section)
+        main_job = next((s for s in scenarios if s.name == mesh_dynamics.MAIN_JOB), None)
+        convergence = log.timed("mesh convergence", convergence_section, main_job, out)
         path = out / "report.md"
         predictable = report_predictability.section(
-            summaries | {name: summary for name, (_, summary) in sun_runs.items()},
+            summaries | {name: summary for name, (_, summary)
+                         in (*sun_runs.items(), *control_runs.items())},
             ensemble_runs, out)
         report = (render(scenarios, derived, out)
-                  + "\n".join(report_sun.section(sun_runs, summaries, out) + predictable
+                  + "\n".join(report_sun.section(sun_runs, summaries, out)
+                              + report_control.section(control_runs, out) + predictable
                               + convergence + [""] + log.section()))
         atomic.write_text(path, report + "\n")
     _progress(f"report in {path}")
     return all("error" not in s for s in summaries.values()) and all(
-        "error" not in s for _, s in [*sun_runs.values(), *ensemble_runs.values()])
+        "error" not in s for _, s in (*sun_runs.values(), *control_runs.values(),
+                                      *ensemble_runs.values()))
 
 
 def _progress(text: str) -> None:

@@ -13,12 +13,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
+from orchestrator.engine.progress import phase
 from orchestrator.master.settings import RunSettings
 from orchestrator.master.system import System
 from orchestrator.results.records import Simulation
 from orchestrator.run import simulation
 from orchestrator.run.fmus import fmu_paths
 from orchestrator.safety.errors import BadInput
+from orchestrator.safety.interrupts import closing
 from orchestrator.scenario.file import Scenario
 from orchestrator.scenario.structure import SystemStructure, check
 
@@ -69,7 +71,7 @@ class RunPlan:
         return self
 
     def __exit__(self, *exc_info) -> None:
-        self.close()
+        closing(self.close)
 
 
 def settings_of(scenario: Scenario) -> RunSettings:
@@ -95,12 +97,15 @@ def from_scenario(scenario: Scenario, kind: str | None = None) -> RunPlan:
             "orbit": {"radius_m": physics.orbit.radius, "rate_rad_s": physics.orbit.rate}}
     plan = RunPlan(scenario.name, kind, scenario.description, head, scenario)
     fmu_dir = Path(scenario.values.get("simulation.fmu_dir", "."))
+    label = scenario.name if kind == scenario.kind else None      # a sweep's point: silent
     if kind == "simulate":
         plan.structure, plan.settings = scenario.structure(), settings_of(scenario)
-        plan.system = simulation.open_system(plan.structure, plan.settings.solver, fmu_dir,
-                                             where_in(scenario))
+        with phase(label, "building and loading the FMUs"):
+            plan.system = simulation.open_system(plan.structure, plan.settings.solver,
+                                                 fmu_dir, where_in(scenario))
     elif kind == "sweep" and scenario.dynamic and scenario.values["simulation.solver"] == "cosim":
-        _prepare_points(scenario, fmu_dir)
+        with phase(label, "building the FMUs"):
+            _prepare_points(scenario, fmu_dir)
     return plan
 
 
@@ -108,7 +113,7 @@ def _prepare_points(sweep: Scenario, fmu_dir: Path) -> None:
     """Before a sweep of simulations: our FMUs built once, here (not by every worker at
     once), and the connections of the FMU files given checked against their model
     descriptions (BadInput naming the problem); the points load the FMUs where they run."""
-    from orchestrator.master.fmu_slave import model_ports     # fmpy: only for an FMU file
+    from orchestrator.master.fmu_slave import NotAnFMU, model_ports   # fmpy: an FMU file
 
     structure = sweep.sweep_points()[0][1].structure()
     fmu_paths(structure, fmu_dir)
@@ -117,7 +122,9 @@ def _prepare_points(sweep: Scenario, fmu_dir: Path) -> None:
         if element.fmu is not None:
             try:
                 given[name] = model_ports(element.fmu)
-            except Exception as exc:      # fmpy: not a zip, a malformed model description …
+            except NotAnFMU as exc:
+                raise BadInput(f"{where_in(sweep)(name)}{element.fmu}: {exc}") from None
+            except Exception as exc:      # not a zip …
                 raise BadInput(f"{where_in(sweep)(name)}{element.fmu} is not a usable FMU "
                                f"({type(exc).__name__}: {exc})") from None
     check(structure, f"{sweep.path}: ", given)

@@ -25,11 +25,12 @@ from components.orbit import DEFAULT_ALTITUDE
 from components.ports import shown
 from orchestrator.safety import caps
 from orchestrator.safety.errors import BadInput, named
+from orchestrator.scenario.effects import check_effects
 from orchestrator.scenario.keys import substep_complaint, type_complaint
 from orchestrator.scenario.members import checked_nudges
 from orchestrator.scenario.physics import PhysicsInputs, physics_inputs
-from orchestrator.scenario.schema import (DYNAMIC_SECTIONS, EXCLUSIVE, FMU_KEYS, KINDS, RENAMED,
-                                          schema, sweepable)
+from orchestrator.scenario.schema import (DYNAMIC_ANALYSES, DYNAMIC_SECTIONS, EXCLUSIVE,
+                                          FMU_KEYS, KINDS, RENAMED, schema, sweepable)
 from orchestrator.scenario.structure import SystemStructure, describe, fmu_file
 
 
@@ -55,7 +56,8 @@ class Scenario:
     @property
     def dynamic(self) -> bool:
         """A time integration: a simulation, or a sweep of simulations."""
-        return self.kind == "simulate" or self.values.get("sweep.analysis") == "simulate"
+        return (self.kind == "simulate"
+                or self.values.get("sweep.analysis") in DYNAMIC_ANALYSES)
 
     def physics(self) -> PhysicsInputs:
         """The scenario's ``StructureParams``, orbit and δT (``physics.physics_inputs``),
@@ -166,11 +168,13 @@ def load(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
         values.pop(EXCLUSIVE.get(key), None)       # an orbit radius replaces an altitude
         values[key] = check(key, value, "--set ")
     scenario = Scenario(path, _completed(values, path))
+    given = set(values) | (set(scenario.sweep_keys()) if scenario.kind == "sweep" else set())
     for _, point in (scenario.sweep_points() if scenario.kind == "sweep" else [(None, scenario)]):
         point.physics()
         if "simulation.step" in point.values:
             point.check_simulation()
             point.structure()            # the system: components, connections, parameters
+        check_effects(point, given)      # no key without an effect
     return scenario
 
 
@@ -249,7 +253,8 @@ def _completed(values: dict[str, Any], path: Path) -> dict[str, Any]:
     done = {"scenario.name": path.stem}
     if "orbit.radius" not in values:
         done["orbit.altitude"] = DEFAULT_ALTITUDE
-    dynamic = values["scenario.kind"] == "simulate" or values.get("sweep.analysis") == "simulate"
+    dynamic = (values["scenario.kind"] == "simulate"
+               or values.get("sweep.analysis") in DYNAMIC_ANALYSES)
     misplaced = sorted(k for k in values if k.split(".")[0] in DYNAMIC_SECTIONS)
     if misplaced and not dynamic:
         raise BadInput(f"{path}: {misplaced[0]} = {shown(values[misplaced[0]])}: only for "

@@ -23,6 +23,7 @@ from typing import Any, Callable, Mapping, Protocol
 
 from components.attitude.model import Attitude
 from components.attitude.quaternion import AttitudeQuaternion
+from components.controller.model import AttitudeController
 from components.environment.model import Environment
 from components.orbit import EARTH_RADIUS, EARTH_SPHERE_OF_INFLUENCE
 from components.ports import RESPONSE_UNITS, PortedComponent, Range
@@ -30,6 +31,7 @@ from components.structure.model import Structure
 from components.structure.params import StructureParams
 from components.thermal.model import Thermal
 from orchestrator.master.system import Connection
+from orchestrator.safety import caps
 from orchestrator.scenario.keys import Key, in_range, port_key, substep
 from orchestrator.scenario.physics import STRUCTURE_KEYS, PhysicsInputs
 
@@ -59,7 +61,12 @@ class ComponentEntry:
     parameters : {parameter: value} of its FMU from a validated scenario;
     units : {unit symbol: SI base-unit exponents} of the units its ports use that
         ``fmus.model_description.SI_BASE_UNITS`` does not know;
-    bundle : package folders its FMU carries besides ``components/`` and the facade.
+    bundle : package folders its FMU carries besides ``components/`` and the facade;
+    needs : {parameter: (value, inputs)}: at that value the parameter acts through those
+        inputs, which must then be connected (unconnected, it has no effect);
+    size : why the component of these {parameter: value} (its FMU's start values filled in)
+        is beyond the machine, or None, estimated before it is built; the orbit period [s]
+        when known.
     """
 
     name: str
@@ -69,6 +76,9 @@ class ComponentEntry:
     parameters: Callable[[ScenarioView], dict[str, Any]] = lambda scenario: {}
     units: Mapping[str, Mapping[str, int]] = field(default_factory=dict)
     bundle: tuple[Path, ...] = ()
+    needs: Mapping[str, tuple[Any, tuple[str, ...]]] = field(default_factory=dict)
+    size: Callable[[Mapping[str, Any], "float | None"], "str | None"] = \
+        lambda parameters, period: None
 
     @property
     def fmu_key(self) -> str:
@@ -148,10 +158,28 @@ SUN_CONNECTIONS = (
     *(Connection(f"Attitude.{a}", f"Thermal.{a}") for a in ("roll", "pitch", "yaw")),
     *(Connection(f"Environment.{s}", f"Structure.{s}") for s in _SUN),
 )
+# The paper's system under attitude control (docs/linearization.md §3): the controller reads
+# the Euler angles and rates and its torque acts on the bus, the Attitude's external torque.
+CONTROL_COMPONENTS = ("Environment", "AttitudeController", "Attitude", "Structure")
+CONTROL_CONNECTIONS = (
+    *DEFAULT_CONNECTIONS,
+    *(Connection(f"Attitude.{a}{s}", f"AttitudeController.{a}{s}")
+      for a in ("roll", "pitch", "yaw") for s in ("", "_rate")),
+    *(Connection(f"AttitudeController.torque_{ax}", f"Attitude.external_torque_{ax}")
+      for ax in "xyz"),
+)
 # a scenario's ``system.preset``: {name: (components in the order of initialisation,
 # connections)}
 PRESETS = {"paper": (DEFAULT_COMPONENTS, DEFAULT_CONNECTIONS),
-           "sun": (SUN_COMPONENTS, SUN_CONNECTIONS)}
+           "sun": (SUN_COMPONENTS, SUN_CONNECTIONS),
+           "control": (CONTROL_COMPONENTS, CONTROL_CONNECTIONS)}
+
+# sections whose keys set one registered component's parameters and nothing else: given in a
+# run whose system has no such component (or in the statics) they would have no effect
+COMPONENT_SECTIONS = {"heat_balance": "Thermal", "radiation": "Structure"}
+# keys that act only while another key has a value: {key: (that key, the value)}
+ACTIVE_WHEN = {f"radiation.{face}_{kind}_fraction": ("radiation.pressure", "on")
+               for face in ("top", "bottom") for kind in ("absorbed", "specular")}
 
 
 # ---------------------------------------------------------------- our components
@@ -235,6 +263,24 @@ def _thermal_keys() -> dict[str, Key]:
     return {f"heat_balance.{p.name}": port_key(p) for p in Thermal.ports("parameter")}
 
 
+def _structure_size(parameters: Mapping[str, Any], period: float | None) -> str | None:
+    """The Structure's memory (``caps.structure_complaint``) from its parameters."""
+    fields = {f.name for f in dataclasses.fields(StructureParams)}
+    try:
+        params = StructureParams(**{k: v for k, v in parameters.items() if k in fields})
+    except ValueError:
+        return None                    # the parameter's own check names it
+    return caps.structure_complaint(params, dynamic=True)
+
+
+def _thermal_size(parameters: Mapping[str, Any], period: float | None) -> str | None:
+    """The work of the Thermal's periodic initial state (``caps.thermal_complaint``)."""
+    if period is None or parameters.get("initial_temperatures") != "periodic":
+        return None
+    return caps.thermal_complaint(int(parameters["core_layers"]),
+                                  float(parameters["max_substep"]), period)
+
+
 def _thermal_parameters(scenario: ScenarioView) -> dict[str, Any]:
     return {p.name: scenario.values[f"heat_balance.{p.name}"]
             for p in Thermal.ports("parameter")}
@@ -253,18 +299,37 @@ _ATTITUDE_KEYS = {
                                        "integrator (absent: the communication step)", substep),
 }
 
+def _controller_keys() -> dict[str, Key]:
+    """``[control]``: the attitude controller's law (bandwidth, damping, integral, notches,
+    saturation, sample period), from its ports; the inertia is the structure's."""
+    return {f"control.{p.name}": port_key(p) for p in AttitudeController.ports("parameter")
+            if not p.name.startswith("I")}
+
+
+def _controller_parameters(scenario: ScenarioView) -> dict[str, Any]:
+    """The ``[control]`` keys and the scenario's rigid inertia, for which the gains are
+    designed."""
+    ix, iy, iz = scenario.physics().params.rigid_inertia
+    return {key.partition(".")[2]: scenario.values[key] for key in _controller_keys()} | {
+        "Ixx": ix, "Iyy": iy, "Izz": iz}
+
+
 for _entry in (
         ComponentEntry("Structure", Structure, FMUS_DIR / "structure_fmu.py", _structure_keys(),
-                       _structure_parameters, RESPONSE_UNITS),
+                       _structure_parameters, RESPONSE_UNITS,
+                       needs={"radiation_pressure": ("on", _SUN)}, size=_structure_size),
         ComponentEntry("Environment", Environment, FMUS_DIR / "environment_fmu.py",
                        _environment_keys(), _environment_parameters_with_sun),
         ComponentEntry("Thermal", Thermal, FMUS_DIR / "thermal_fmu.py", _thermal_keys(),
-                       _thermal_parameters, THERMAL_UNITS),
+                       _thermal_parameters, THERMAL_UNITS, size=_thermal_size),
         ComponentEntry("Attitude", Attitude, FMUS_DIR / "attitude_fmu.py", _ATTITUDE_KEYS,
                        _attitude_parameters, RESPONSE_UNITS),
         ComponentEntry("AttitudeQuaternion", AttitudeQuaternion,
                        FMUS_DIR / "attitude_quaternion_fmu.py", _ATTITUDE_KEYS,
-                       _attitude_parameters)):
+                       _attitude_parameters),
+        ComponentEntry("AttitudeController", AttitudeController,
+                       FMUS_DIR / "controller_fmu.py", _controller_keys(),
+                       _controller_parameters)):
     register(_entry)
 
 

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from components.ports import shown
+from orchestrator.engine.progress import phase
 from orchestrator.master.settings import RunSettings
 from orchestrator.master.strong import interface_pair
 from orchestrator.master.system import System
@@ -20,12 +21,14 @@ from orchestrator.run.plan import RunPlan
 from orchestrator.run.simulation import checked_system, load_slaves, terminate
 from orchestrator.safety import caps
 from orchestrator.safety.errors import BadInput
+from orchestrator.scenario import registry
 from orchestrator.scenario.file import check, parse_override
 from orchestrator.scenario.keys import type_complaint
 from orchestrator.scenario.schema import schema
 from orchestrator.scenario.structure import Element, SystemStructure
 from orchestrator.ssp.format import RUN_KEYS, SSD_NAME, STOP_KEY
 from orchestrator.ssp.parse import Component, Description, extract, parse
+from orchestrator.ssp.units import Unit, converted, fmu_units, same
 
 def run_settings(description: Description, overrides: Iterable[str], can_rollback: bool,
                  label: str, strong: bool = False) -> RunSettings:
@@ -115,10 +118,13 @@ def load_archive(archive: str | Path, overrides: Iterable[str] = ()) -> RunPlan:
             {c.name: Element(c.name, None, c.source, c.parameters)
              for c in description.components}, tuple(description.connections))
         where = (lambda name: f"{label}: ssd:Component {name!r}: " if name else f"{label}: ")
-        slaves = load_slaves(structure, Path(folder.name), where)
+        with phase(archive.stem, "loading the FMUs"):
+            slaves = load_slaves(structure, Path(folder.name), where)
         try:
             for comp in description.components:
-                _check_connectors(comp, slaves[comp.name], label)
+                _check_connectors(comp, slaves[comp.name], label, description.units)
+                _in_fmu_units(comp, slaves[comp.name], label, description.units)
+                _check_size(comp, slaves[comp.name], label)
         except BaseException:
             terminate(slaves)
             raise
@@ -166,14 +172,52 @@ def _check_parameters(comp: Component, slave, label: str) -> None:
                 from None
 
 
-def _check_connectors(comp: Component, slave, label: str) -> None:
+def _in_fmu_units(comp: Component, slave, label: str, ssd_units: dict[str, Unit]) -> None:
+    """Each Real parameter value given in a unit converted into the unit of the FMU
+    variable it sets (``units.converted``: defined by the .ssv, the .ssd or the FMU, of the
+    same dimension; BadInput otherwise)."""
+    ports, fmu = slave.ports(), fmu_units(slave.unit_definitions)
+    for name, (unit, definition) in comp.parameter_units.items():
+        port = ports.get(name)
+        if port is None:
+            continue                            # refused by checked_system
+        where = f"{label}: ssd:Component {comp.name!r}: ssv:Parameter {shown(name)}"
+        if not port.unit:
+            raise BadInput(f"{where}: given in {shown(unit)}, but its FMU declares no unit "
+                           "for it: give it without a unit, in the FMU's own")
+        known = {**ssd_units, **fmu}
+        given = definition or ssd_units.get(unit) or fmu.get(unit)
+        if given is not None:
+            known[unit] = given
+        comp.parameters[name] = converted(comp.parameters[name], unit, port.unit, known, where)
+
+
+def _check_size(comp: Component, slave, label: str) -> None:
+    """An FMU of a registered component (by its model name) sized from its parameters, its
+    start values and the archive's, before it is initialised (``ComponentEntry.size``: an
+    .ssv nx = 100000 took the Structure 6.7 GB)."""
+    entry = registry.entries().get(slave.model_name)
+    if entry is None:
+        return
+    values = {n: p.start for n, p in slave.ports().items() if p.causality == "parameter"}
+    complaint = entry.size(values | comp.parameters, None)
+    if complaint:
+        raise BadInput(f"{label}: ssd:Component {comp.name!r}: {complaint}")
+
+
+def _check_connectors(comp: Component, slave, label: str, ssd_units: dict[str, Unit]) -> None:
+    """The declared connectors against the FMU's variables: the name, the kind and the
+    unit (one the FMU's variable has, by name or by the same definition)."""
     ports = slave.ports()
+    known = {**ssd_units, **fmu_units(slave.unit_definitions)}
     for name, kind in comp.connectors.items():
+        where = f"{label}: ssd:Component {comp.name!r}: ssd:Connector {name!r}"
         if name not in ports:
-            raise BadInput(f"{label}: ssd:Component {comp.name!r}: ssd:Connector {name!r} is "
-                           "not a variable of its FMU")
+            raise BadInput(f"{where} is not a variable of its FMU")
         if kind in ("input", "output", "parameter") and ports[name].causality != kind:
-            raise BadInput(f"{label}: ssd:Component {comp.name!r}: ssd:Connector {name!r} has "
-                           f"kind {kind!r}, the FMU says {ports[name].causality!r}")
-
-
+            raise BadInput(f"{where} has kind {kind!r}, the FMU says "
+                           f"{ports[name].causality!r}")
+        unit, fmu_unit = comp.connector_units.get(name), ports[name].unit
+        if unit and fmu_unit and not same(unit, fmu_unit, known):
+            raise BadInput(f"{where} has unit {shown(unit)}, its FMU's variable "
+                           f"{shown(fmu_unit)}: a connector carries its variable's unit")

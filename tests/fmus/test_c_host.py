@@ -8,8 +8,8 @@ fmi2Error, NaN and empty strings, never a crash.
 The C host runs instantiate → setup → initialisation → 100 steps → getReal → terminate →
 free. Both hosts run the same Python code on the same inputs in the same order, so the only
 room for a difference is the libm/BLAS the embedded interpreter loads; 1e-12 relative (to
-each output's largest magnitude over the run) leaves that room and nothing more. The first
-C-host load of the Structure in a fresh user cache compiles its kernels (about a minute).
+each output's largest magnitude over the run) leaves that room and nothing more. The FMUs
+carry their kernels compiled for this machine's CPU: no load compiles (docs/compilation.md).
 """
 import json
 import shutil
@@ -35,6 +35,9 @@ CASES = {  # name: (step [s], Real parameters and inputs set in initialization m
     "AttitudeQuaternion": (5.0, {"pitch0": 1e-3, "torque_x": 1e3}),
     "Thermal": (10.0, {"sun_x": -0.6, "sun_z": -0.8, "pitch": 0.1, "orbit_radius": 6878.137e3,
                        "orbit_rate": 1.1068e-3}),
+    "AttitudeController": (5.0, {"roll": 1e-3, "pitch_rate": 1e-6, "yaw_command": 2e-3,
+                                 "integral_ratio": 0.3, "notch1_frequency": 0.05,
+                                 "sample_period": 20.0}),
 }
 
 

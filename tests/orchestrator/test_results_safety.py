@@ -17,6 +17,7 @@ import pytest
 
 from orchestrator.results import figures
 from orchestrator.cli import main
+from orchestrator.safety.errors import BadInput
 from orchestrator.safety.folders import LOCK_NAME, claimed
 
 REPO = Path(__file__).resolve().parents[2]
@@ -109,6 +110,47 @@ def test_a_folder_in_use_by_another_run_is_refused(small, capsys):
         assert json.loads((out / "summary.json").read_text()) == {"other": "run"}
     assert main(["run", str(small), "--out", str(out)]) == 0, "free again once released"
     assert not (out / LOCK_NAME).exists(), "the lock file goes with its run"
+
+
+def _link_to_victim(path: Path) -> None:
+    (path.parent.parent / "victim").write_text("precious")
+    path.symlink_to(path.parent.parent / "victim")
+
+
+@pytest.mark.parametrize("name, make, words", [
+    (LOCK_NAME, _link_to_victim, "is a symbolic link"),
+    (LOCK_NAME, os.mkfifo, "is a FIFO"),
+    (LOCK_NAME, Path.mkdir, "is a folder"),
+    ("summary.json", Path.mkdir, "summary.json is a folder"),
+    ("timeseries.csv", os.mkfifo, "timeseries.csv is a FIFO"),
+])
+def test_a_lock_or_an_output_that_is_not_a_file_is_bad_input_before_the_work(
+        small, capsys, name, make, words):
+    """A ``.ssps.lock`` linked to another file was followed: the run truncated that file and
+    wrote its pid there; a FIFO or a folder of that name, or a folder ``summary.json``, gave
+    a traceback (the last after all the work). Each is bad input now, before anything is
+    computed or written, and what the link points to is untouched."""
+    out = small.parent / "out"
+    out.mkdir()
+    make(out / name)
+    assert main(["run", str(small), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert words in err and "Traceback" not in err, err
+    assert sorted(p.name for p in out.iterdir()) == [name], "nothing written"
+    if (small.parent / "victim").exists():
+        assert (small.parent / "victim").read_text() == "precious"
+
+
+def test_the_lock_is_opened_without_following_a_link_made_after_the_check(small):
+    """The link may appear between the folder's check and the lock: ``claimed`` itself
+    refuses it."""
+    out = small.parent / "out"
+    out.mkdir()
+    _link_to_victim(out / LOCK_NAME)
+    with pytest.raises(BadInput, match="is a symbolic link"):
+        with claimed(out):
+            pass
+    assert (small.parent / "victim").read_text() == "precious"
 
 
 def test_every_summary_says_whether_the_run_is_complete(small):
@@ -206,3 +248,122 @@ def test_a_second_ctrl_c_while_the_results_are_written_keeps_the_summary(tmp_pat
     ``simulate`` entry (it did: the summary was built after the files)."""
     _assert_stopped_with_its_steps(
         tmp_path, *_stopped_run(tmp_path, [(signal.SIGINT, 0.0), (signal.SIGINT, 0.3)]))
+
+
+SWEEP = """[scenario]
+name = "sw"
+kind = "sweep"
+[panel]
+nx = 4
+ny = 3
+[sweep]
+parameter = "tethers.diameter"
+values = [2.8e-3]
+analysis = "equilibrium"
+"""
+
+
+@pytest.mark.parametrize("text, inodes, missing", [
+    (None, 6, "tension.png"),                  # an equilibrium: csv, two figures, summary
+    (SWEEP, 5, "sweep.png"),                   # a sweep: csv, figure, summary
+])
+def test_a_disk_full_at_the_end_still_leaves_a_summary(small, tmp_path, text, inodes,
+                                                       missing):
+    """A tmpfs of so few inodes that the last figure finds none: the summary, written to a
+    new file and renamed, found none either and was not there at all. Its reserve, made
+    before the work, now takes it in place, with ``complete: false`` and the error."""
+    scenario = small
+    if text:
+        scenario = small.parent / "sw.toml"
+        scenario.write_text(text)
+    disk, copy = tmp_path / "disk", tmp_path / "copy"
+    disk.mkdir()
+    result = _in_namespace(tmp_path, f"mount -t tmpfs -o size=4m,nr_inodes={inodes} tmpfs "
+                           f"{disk} && {sys.executable} -m orchestrator.cli run {scenario} "
+                           f"--out {disk / 'out'} --scheduler none; status=$?; "
+                           f"cp -a {disk} {copy}; exit $status")
+    assert result.returncode == 1, result.stderr[-2000:]
+    assert "Traceback" not in result.stderr, result.stderr
+    files = sorted(p.name for p in (copy / "out").iterdir())
+    assert missing not in files and "summary.json" in files, files
+    summary = json.loads((copy / "out" / "summary.json").read_text())
+    assert summary["complete"] is False
+    assert f"No space left on device: '{disk / 'out' / missing}'" in summary["error"], summary
+    _no_parts(copy / "out")
+
+
+def _file_size_limit(limit: int):
+    import resource
+
+    return lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+
+def test_a_file_size_limit_still_leaves_a_summary(small):
+    """``ulimit -f 1``: no file over 1 KiB, so no summary (2.5 kB) was left at all. The
+    reserve is made at the limit and the summary's head with the error written into it."""
+    out = small.parent / "out"
+    result = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(small),
+                             "--out", str(out)], capture_output=True, text=True, cwd=REPO,
+                            env=_env(small.parent), preexec_fn=_file_size_limit(1024),
+                            timeout=600)
+    assert result.returncode == 1, result.stderr[-2000:]
+    assert "Traceback" not in result.stderr, result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is False and "File too large" in summary["error"], summary
+    assert summary["scenario"]["name"] == "small" and "did not fit" in summary["cut"]
+
+
+def test_a_file_size_limit_while_extracting_is_a_failure_of_the_machine(tmp_path):
+    """An SSP archive's member over ``ulimit -f`` was reported as bad input (exit 2): the
+    archive is fine, the machine is not (exit 1), and the message says so."""
+    import zipfile
+
+    archive = tmp_path / "big.ssp"
+    with zipfile.ZipFile(archive, "w", zipfile.ZIP_DEFLATED) as zf:
+        zf.writestr("SystemStructure.ssd", "<x/>" + " " * 20_000)
+    result = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(archive),
+                             "--out", str(tmp_path / "out")], capture_output=True, text=True,
+                            cwd=REPO, env=_env(tmp_path), preexec_fn=_file_size_limit(8192),
+                            timeout=600)
+    assert result.returncode == 1, result.stderr[-2000:]
+    assert "File too large" in result.stderr and "file size limit (ulimit -f)" in \
+        result.stderr and "Traceback" not in result.stderr, result.stderr
+    assert not (tmp_path / "out").exists()
+
+
+SUN_PINNED = REPO / "scenarios" / "sun" / "leo_pinned.toml"
+# the Thermal's periodic start at 100 core slices and 60 ms sub-steps: ~50 s an orbit of
+# shooting, several orbits (within the caps: caps.thermal_complaint)
+SLOW_START = ["simulation.orbits=0.01", "heat_balance.core_layers=100",
+              "heat_balance.max_substep=0.06", f"simulation.fmu_dir='{FMU_DIR}'"]
+
+
+@pytest.mark.parametrize("signals", [[(signal.SIGTERM, 0.0)],
+                                     [(signal.SIGINT, 0.0), (signal.SIGINT, 0.05)]],
+                         ids=["sigterm", "ctrl_c_twice"])
+def test_a_long_initialisation_shows_itself_and_stops_at_a_signal(tmp_path, signals):
+    """SIGINT or SIGTERM during the Thermal's long start was ignored for minutes with nothing
+    shown (the flag waited for the first step), and a second one took pythonfmu's fatal
+    path: a SIGSEGV. The start shows itself after a few seconds; a signal then stops it at
+    once (exit 130, the summary incomplete, the FMUs' folders removed), two as well."""
+    out, tmp = tmp_path / "out", tmp_path / "tmp"
+    tmp.mkdir()
+    process = subprocess.Popen(
+        [sys.executable, "-m", "orchestrator.cli", "run", str(SUN_PINNED), "--out", str(out),
+         *[x for s in SLOW_START for x in ("--set", s)]],
+        stderr=subprocess.PIPE, text=True, cwd=REPO, env=_env(tmp))
+    seen, deadline = "", time.monotonic() + 600
+    shown = re.compile(r"initialising the system, \d+ s \(Ctrl-C stops it\)")
+    while not shown.search(seen) and time.monotonic() < deadline and process.poll() is None:
+        seen += process.stderr.read(1)
+    assert shown.search(seen), f"the start shows itself: {seen[-2000:]}"
+    for number, pause in signals:
+        time.sleep(pause)
+        process.send_signal(number)
+    status = process.wait(timeout=120)        # the old code went on for minutes
+    err = seen + process.stderr.read()
+    assert status == 130, err[-2000:]
+    assert "Traceback" not in err, err[-2000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is False
+    assert list(tmp.iterdir()) == [], "the FMUs' temporary folders are removed"

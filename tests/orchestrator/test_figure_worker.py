@@ -1,0 +1,110 @@
+"""The figure workers (``ssps run`` draws a simulation's figures in them while the tables are
+written): each draws its share, in its own session, and what they cannot draw the run draws
+in its own process, where an error is raised as it was without them."""
+import os
+import sys
+
+import numpy as np
+import pytest
+
+from orchestrator.master.execution import RunResult
+from orchestrator.master.settings import RunSettings
+from orchestrator.results import figure_worker, simulation_figures, simulation_files
+from orchestrator.results.figure_worker import FigureWorker
+from orchestrator.results.records import Simulation
+
+PNG = b"\x89PNG\r\n\x1a\n"
+STEPS = 200
+DRAWN = ["deformation_history.png", "euler_angles.png", "slack.png"]   # no Sun in the records
+
+
+def _simulation(w_shape=(STEPS // 10, 4, 3)) -> Simulation:
+    """A synthetic run on an orbit: angles, slack, tension and fields every 10 steps."""
+    times = np.arange(STEPS) * 5.0
+    anomaly = times * 1e-3
+    records = {"Environment.true_anomaly": anomaly,
+               **{f"Attitude.{a}": k * 1e-3 * np.sin(anomaly)
+                  for k, a in enumerate(("roll", "pitch", "yaw"), 1)},
+               "Structure.slack_count": np.arange(STEPS) % 7,
+               "Structure.max_tension": 30.0 + np.cos(anomaly)}
+    fields = {"times": times[::10], "x_nodes": np.linspace(-750, 750, 4),
+              "y_nodes": np.linspace(-700, 700, 3), "w": np.ones(w_shape),
+              "tension": np.ones(w_shape)}
+    result = RunResult(times, records, True, STEPS, np.zeros(STEPS), np.ones(STEPS),
+                       np.zeros((STEPS, 0)), np.zeros(0))
+    return Simulation(result, fields, RunSettings("strong", "auto", 1e-9, 30, 5.0, STEPS,
+                                                  "cosim", 10, 5800.0))
+
+
+def _figures(folder):
+    return sorted(p.name for p in folder.iterdir() if p.suffix == ".png")
+
+
+@pytest.mark.parametrize("cpus, count", [(2, 1), (8, 2)])
+def test_the_workers_draw_the_figures_while_the_tables_are_written(tmp_path, monkeypatch,
+                                                                   cpus, count):
+    """One worker on two CPUs, two on more, each its share; none drawn in the run's
+    process."""
+    def not_here(times, records, fields, out_dir, title, names):
+        raise AssertionError(f"{names} drawn in the run's process")
+    monkeypatch.setattr(simulation_figures, "draw", not_here)   # the parent's only
+    with figure_worker.started(simulation_figures.shares(cpus)) as workers:
+        assert len(workers) == count
+        assert sorted(n for w in workers for n in w.share) == sorted(simulation_figures.FIGURES)
+        simulation_files.write(_simulation(), tmp_path, "synthetic", workers)
+    assert _figures(tmp_path) == DRAWN
+    assert all((tmp_path / f).read_bytes().startswith(PNG) for f in _figures(tmp_path))
+    assert (tmp_path / "timeseries.csv").read_text().count("\n") == STEPS + 1
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".part")]
+
+
+def test_a_figure_that_fails_in_a_worker_is_drawn_here_and_raises_as_before(tmp_path):
+    """A w of the wrong shape: the worker of Fig. 18 exits 1, the other draws its share, and
+    the run draws Fig. 18 and raises panel_snapshots' own ValueError."""
+    drawn_here = []
+    draw = simulation_figures.draw
+
+    def here(times, records, fields, out_dir, title, names):
+        drawn_here.extend(names)
+        draw(times, records, fields, out_dir, title, names)
+    with figure_worker.started(simulation_figures.shares(8)) as workers, \
+            pytest.MonkeyPatch.context() as patch:
+        patch.setattr(simulation_figures, "draw", here)
+        with pytest.raises(ValueError, match="shape"):
+            simulation_files.write(_simulation(w_shape=(STEPS // 10, 3, 4)), tmp_path, "",
+                                   workers)
+        assert [w.process.returncode for w in workers] == [1, 0]
+    assert drawn_here == ["deformation_history.png"]
+    assert "euler_angles.png" in _figures(tmp_path) and (tmp_path / "timeseries.csv").is_file()
+
+
+def test_workers_that_cannot_start_leave_the_drawing_here(monkeypatch, tmp_path):
+    monkeypatch.setattr(sys, "executable", str(tmp_path / "no-python"))
+    with figure_worker.started(simulation_figures.shares(8)) as workers:
+        assert workers == []
+        simulation_files.write(_simulation(), tmp_path, "synthetic", workers)
+    assert _figures(tmp_path) == DRAWN
+
+
+def test_an_idle_worker_ends_at_once_and_the_terminal_does_not_reach_it(tmp_path):
+    """Sent nothing (a run on no orbit), it is ended when let go; it runs in its own
+    session, so the terminal's Ctrl-C stops the run, never the drawing of what it
+    computed."""
+    worker = FigureWorker.start(("euler_angles.png",))
+    assert os.getsid(worker.process.pid) != os.getsid(0)
+    worker.close()
+    assert worker.process.returncode is not None and not worker.drawn()
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("records, names", [
+    ({"Environment.true_anomaly": np.array([None] * 3)}, ("euler_angles.png",)),
+    ({"Environment.true_anomaly": np.arange(3.0)}, ("../../escape.png",))])
+def test_the_worker_reads_no_pickle_and_draws_only_its_figures(tmp_path, records, names):
+    """An object array in the request (pickled by numpy) is refused — nothing read runs
+    code — and so is a name that is not one of the figures."""
+    worker = FigureWorker.start(names)
+    worker.send(np.arange(3.0), records, None, tmp_path / "out", "")
+    assert not worker.drawn() and worker.process.returncode == 1
+    assert not list(tmp_path.iterdir())
+    assert figure_worker.WAIT_S >= 60          # a loaded machine's drawing is not cut short

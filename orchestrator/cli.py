@@ -26,12 +26,13 @@ EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 DEFAULT_RESULTS = Path("results")
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, exiting: bool = False) -> int:
     """Parse ``argv`` (default: the command line), run the command, return the exit status.
-    SIGTERM stops a command as Ctrl-C does (``interrupts.stops_interrupt``)."""
+    SIGTERM stops a command as Ctrl-C does (``interrupts.stops_interrupt``); ``exiting``:
+    the process exits after, and ignores both once the command has returned."""
     args = _parser().parse_args(argv)
     try:
-        with stops_interrupt():
+        with stops_interrupt(then_exits=exiting):
             return args.command(args)
     except BadInput as exc:
         print(f"ssps: {exc}", file=sys.stderr)
@@ -48,8 +49,9 @@ def entry_point(argv: list[str] | None = None) -> int:
     """The ``ssps`` executable: ``main``, then an exit without the interpreter's last
     collection of cycles (``gc.freeze``), which walked every object the run made — numba's
     compiler, the FMUs, the records — to free memory the exit frees anyway: 0.5 s of the
-    end of every run on a loaded machine (0.74 → 0.25 s from the run's end to its exit)."""
-    status = main(argv)
+    end of every run on a loaded machine (0.74 → 0.25 s from the run's end to its exit).
+    Ctrl-C and SIGTERM are ignored once the command has returned: the process only exits."""
+    status = main(argv, exiting=True)
     gc.freeze()
     return status
 

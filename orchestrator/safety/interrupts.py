@@ -31,9 +31,10 @@ def ctrl_c(exc: BaseException) -> bool:
 
 
 @contextlib.contextmanager
-def _handled(handler):
+def _handled(handler, then_ignored: bool = False):
     """``handler`` for SIGINT and SIGTERM inside the block (the main thread only: elsewhere
-    a KeyboardInterrupt is caught by the loop instead), the previous ones after it."""
+    a KeyboardInterrupt is caught by the loop instead), the previous ones after it — or,
+    ``then_ignored``, none: the process only exits after the block."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -42,7 +43,7 @@ def _handled(handler):
         yield
     finally:
         for s, h in previous.items():
-            signal.signal(s, h)
+            signal.signal(s, signal.SIG_IGN if then_ignored else h)
 
 
 _requested = {"set": False}           # a stop was asked for during this command
@@ -59,11 +60,14 @@ def _interrupt(signum, frame):
 
 
 @contextlib.contextmanager
-def stops_interrupt():
+def stops_interrupt(then_exits: bool = False):
     """SIGTERM raises KeyboardInterrupt inside the block, as Ctrl-C does: a whole command
-    then stops through its ``finally`` blocks (FMUs terminated, temporary folders removed)."""
+    then stops through its ``finally`` blocks (FMUs terminated, temporary folders removed).
+    ``then_exits``: the process exits after the block, so a signal after it has nothing left
+    to stop and is ignored (a second Ctrl-C as the command returned killed the process by
+    SIGINT, its status -2, its exit unfinished)."""
     _requested["set"] = False
-    with _handled(_interrupt):
+    with _handled(_interrupt, then_ignored=then_exits):
         yield
 
 

@@ -3,6 +3,7 @@ written and what is not."""
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -131,3 +132,22 @@ def test_fmus_build_writes_the_fmus(tmp_path, capsys):
     assert built == ["Attitude.fmu", "AttitudeController.fmu", "AttitudeQuaternion.fmu",
                      "Environment.fmu", "Structure.fmu", "Thermal.fmu"], built
     assert "Structure:" in capsys.readouterr().out
+
+
+def test_a_signal_after_the_command_returned_is_ignored(tmp_path):
+    """The ``ssps`` executable only exits once its command has returned: a second Ctrl-C
+    that came as a stopped run returned killed the process by SIGINT (status -2, its exit
+    unfinished) instead of exit 130. Here SIGINT and SIGTERM right after a command: the
+    process carries on to its own status."""
+    script = ("import os, signal, time\n"
+              "from orchestrator import cli\n"
+              f"status = cli.main(['run', {str(tmp_path / 'none.toml')!r}], exiting=True)\n"
+              "os.kill(os.getpid(), signal.SIGINT)\n"
+              "os.kill(os.getpid(), signal.SIGTERM)\n"
+              "time.sleep(0.2)\n"
+              "print('status', status)\n")
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                            cwd=Path(__file__).resolve().parents[2], timeout=120)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.stdout.strip() == "status 2"
+    assert "Traceback" not in result.stderr

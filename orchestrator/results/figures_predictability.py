@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from orchestrator.results.figures import _save
+from orchestrator.results.drawing import save
 from orchestrator.results.figures_dynamics import ANGLES
 from orchestrator.results.predictability import Envelope
 
@@ -47,7 +47,7 @@ def ensemble(orbits: np.ndarray, env: Envelope, entry: dict[str, Any], path: Pat
         ax.set_xlabel("orbits")
     fig.suptitle(f"{title}\n{entry['finished']} members (seed {entry['seed']}); spread = "
                  "max − min over the members", fontsize=9)
-    _save(fig, path)
+    save(fig, path)
 
 
 def _growth_label(angle: dict[str, Any]) -> str:
@@ -85,7 +85,7 @@ def convergence(entry: dict[str, Any], path: Path, title: str) -> None:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
     fig.suptitle(f"{title}\nstep convergence within the predictable window", fontsize=9)
-    _save(fig, path)
+    save(fig, path)
 
 
 def _slopes(ax, steps: np.ndarray, finest: list[float]) -> None:

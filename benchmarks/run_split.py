@@ -55,7 +55,7 @@ def main(argv: list[str]) -> dict:
     _timed(simulation_figures, "draw", spans, "figures")
     if in_process:
         run_into = folder.run_into
-        folder.run_into = lambda p, out, draw_apart=False: run_into(p, out)
+        folder.run_into = lambda p, out, runner=None, draw_apart=False: run_into(p, out, runner)
     imported, imported_cpu = time.perf_counter(), time.process_time()
     status = cli.entry_point(["run", *argv])
     ended, ended_cpu = time.perf_counter(), time.process_time()

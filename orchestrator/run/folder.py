@@ -136,7 +136,8 @@ def _run_simulation(plan: RunPlan, out_dir: Path, out: dict[str, Any],
     if plan.parallel:                    # an ensemble (run.ensemble)
         ensemble.run_ensemble(plan, out_dir, out)
         return
-    shares = simulation_figures.shares(os.cpu_count()) if draw_apart else ()
+    shares = (simulation_figures.shares(os.cpu_count(), os.getloadavg()[0]) if draw_apart
+              else ())
     with figure_worker.started(shares) as workers:
         sim = plan.simulate()
         out["simulate"] = simulation_summary(sim)

@@ -40,15 +40,15 @@ def _figures(folder):
     return sorted(p.name for p in folder.iterdir() if p.suffix == ".png")
 
 
-@pytest.mark.parametrize("cpus, count", [(2, 1), (8, 2)])
+@pytest.mark.parametrize("cpus, load, count", [(2, 1.5, 1), (2, 0.4, 2), (8, 7.5, 2)])
 def test_the_workers_draw_the_figures_while_the_tables_are_written(tmp_path, monkeypatch,
-                                                                   cpus, count):
-    """One worker on two CPUs, two on more, each its share; none drawn in the run's
-    process."""
+                                                                   cpus, load, count):
+    """One worker on two busy CPUs, two where a CPU is idle besides the stepping one, each
+    its share; none drawn in the run's process."""
     def not_here(times, records, fields, out_dir, title, names):
         raise AssertionError(f"{names} drawn in the run's process")
     monkeypatch.setattr(simulation_figures, "draw", not_here)   # the parent's only
-    with figure_worker.started(simulation_figures.shares(cpus)) as workers:
+    with figure_worker.started(simulation_figures.shares(cpus, load)) as workers:
         assert len(workers) == count
         assert sorted(n for w in workers for n in w.share) == sorted(simulation_figures.FIGURES)
         simulation_files.write(_simulation(), tmp_path, "synthetic", workers)

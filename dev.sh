@@ -10,6 +10,9 @@ VENV=.venv
 # (a 1e4 dot product took 4 ms threaded against 3 µs on one thread on this machine).
 export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 MAIN_SCENARIO=scenarios/paper/fig19b_dynamics_leo_thermal.toml
+# the main job runs beside its twin, nudged by 1e-7, so that its summary carries its own
+# predictability horizon (docs/predictability.md)
+MAIN_SETTINGS=(--set ensemble.members=2)
 
 find_python() {
     local candidate
@@ -54,7 +57,7 @@ case "${1:-}" in
     main)
         need_compiler
         install ""
-        "$VENV/bin/ssps" run "$MAIN_SCENARIO"
+        "$VENV/bin/ssps" run "$MAIN_SCENARIO" "${MAIN_SETTINGS[@]}"
         ;;
     test)
         shift

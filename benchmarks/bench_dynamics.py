@@ -144,13 +144,15 @@ def whole_process(overrides: list[str], in_process_figures: bool = False) -> dic
 
 
 def print_whole_processes() -> None:
-    """The split of three warm runs as whole processes, with the load, and the issue-21
-    targets as ratios: a 1-orbit run ≤ 2 × its own stepping; the monolithic 10 orbits ≤ 5 s
-    and the main job ≤ 8 s on a quiet machine (the load average says how quiet)."""
+    """The split of warm runs as whole processes, with the load, and the issue-21 targets as
+    ratios: a 1-orbit run ≤ 2 × its own stepping; the monolithic 10 orbits ≤ 5 s and fig19b
+    through the FMUs ≤ 8 s on a quiet machine (the load average says how quiet); and what
+    ``./dev.sh main`` adds to that run, its twin (issue 19: the main job's horizon)."""
     runs = (("1 orbit, FMUs (strong)", ["simulation.orbits=1"], False),
             ("10 orbits, monolithic", ["simulation.solver='monolithic'"], False),
             ("10 orbits, FMUs: main job", [], False),
-            ("main job, figures here", [], True))
+            ("main job, figures here", [], True),
+            ("with its twin (dev.sh main)", ["ensemble.members=2"], False))
     print(f"\nwhole processes, wall [s] / the process's CPU [s] (load average "
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs; 'all': with its figure workers):")
     print(f"{'':>27s}" + "".join(f"{p:>12s}" for p in (*PHASES, "whole")) + f"{'CPU all':>9s}")
@@ -164,6 +166,8 @@ def print_whole_processes() -> None:
           f"(target 2.0)")
     print(f"monolithic 10 orbits: whole / 5 s      : {mono['whole'] / 5.0:6.2f} (quiet machine)")
     print(f"main job: whole / 8 s                  : {main['whole'] / 8.0:6.2f} (quiet machine)")
+    print(f"with its twin / alone                  : "
+          f"{splits[runs[4][0]]['whole'] / main['whole']:6.2f} (two runs on {os.cpu_count()} CPUs)")
     print(f"main job: outside the stepping / whole : "
           f"{1 - main['stepping'] / main['whole']:6.2f} (figures here: "
           f"{1 - splits[runs[3][0]]['stepping'] / splits[runs[3][0]]['whole']:.2f})")

@@ -213,6 +213,16 @@ def _scheduler(text: str) -> str:
         raise argparse.ArgumentTypeError(str(exc).removeprefix("--scheduler ")) from None
 
 
+def _scenario_arguments(command: argparse.ArgumentParser, what: str, folder: str,
+                        example: str) -> None:
+    """A command's scenario file (``what``), ``--out`` (default ``results/<folder>``) and
+    ``--set`` overrides (``example``)."""
+    command.add_argument("scenario", type=Path, help=what)
+    command.add_argument("--out", type=_folder, help=f"results folder (default results/{folder})")
+    command.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                         help=f"override a dotted key {example}")
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="ssps", description="Co-simulation of a large planar space structure suspended "
@@ -220,11 +230,8 @@ def _parser() -> argparse.ArgumentParser:
         "through FMI 2.0 FMUs.")
     commands = parser.add_subparsers(required=True, metavar="COMMAND")
     run = commands.add_parser("run", help="run one scenario file or SSP archive")
-    run.add_argument("scenario", type=Path, help="scenario TOML file or SSP archive (.ssp)")
-    run.add_argument("--out", type=_folder,
-                     help="results folder (default results/<scenario name>)")
-    run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                     help="override a dotted key with a TOML value, e.g. tethers.diameter=2e-4")
+    _scenario_arguments(run, "scenario TOML file or SSP archive (.ssp)", "<scenario name>",
+                        "with a TOML value, e.g. tethers.diameter=2e-4")
     run.add_argument("--scheduler", metavar="ADDRESS", type=_scheduler,
                      help="a sweep's points or an ensemble's members on the Dask scheduler at "
                      "ADDRESS (tcp://host:port); "
@@ -233,11 +240,8 @@ def _parser() -> argparse.ArgumentParser:
     converge = commands.add_parser("converge", help="rerun a simulate scenario at h, h/2, h/4 "
                                    "over its predictable window: observed orders and "
                                    "Richardson's error estimates")
-    converge.add_argument("scenario", type=Path, help="scenario TOML file (kind simulate)")
-    converge.add_argument("--out", type=_folder,
-                          help="results folder (default results/<scenario name>_convergence)")
-    converge.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                          help="override a dotted key, e.g. simulation.solver=monolithic")
+    _scenario_arguments(converge, "scenario TOML file (kind simulate)",
+                        "<scenario name>_convergence", ", e.g. simulation.solver=monolithic")
     converge.add_argument("--levels", type=int, default=3, metavar="N",
                           help="steps h, h/2, … h/2^(N-1), N from 3 to 5 (default 3)")
     converge.add_argument("--orbits", type=float, metavar="X",
@@ -262,11 +266,8 @@ def _parser() -> argparse.ArgumentParser:
     build.set_defaults(command=_fmus_build)
     linear = commands.add_parser("linearize", help="the linear model (A, B, C, D) of a simulate "
                                  "scenario's system about its equilibrium: .npz and .mat")
-    linear.add_argument("scenario", type=Path, help="scenario TOML file (kind simulate)")
-    linear.add_argument("--out", type=_folder,
-                        help="results folder (default results/<scenario name>_linear)")
-    linear.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="override a dotted key, e.g. tethers.diameter=2e-4")
+    _scenario_arguments(linear, "scenario TOML file (kind simulate)", "<scenario name>_linear",
+                        ", e.g. tethers.diameter=2e-4")
     linear.add_argument("--node", action="append", type=_node, metavar="I,J",
                         help="a tether node whose w and tension are outputs (repeatable; "
                         "default: the centre, a corner and two edge middles)")

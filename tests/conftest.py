@@ -43,6 +43,19 @@ ny = 3
 diameter = 2.8e-3
 """
 
+# a one-point sweep of it (the command-line tests of sweeps: the engine, the folder)
+SWEEP = """[scenario]
+name = "sw"
+kind = "sweep"
+[panel]
+nx = 4
+ny = 3
+[sweep]
+parameter = "tethers.diameter"
+values = [2.8e-3]
+analysis = "equilibrium"
+"""
+
 
 @pytest.fixture
 def small(tmp_path, monkeypatch):

@@ -19,6 +19,7 @@ from orchestrator.results import figures
 from orchestrator.cli import main
 from orchestrator.safety.errors import BadInput
 from orchestrator.safety.folders import LOCK_NAME, claimed
+from tests.conftest import SWEEP
 
 REPO = Path(__file__).resolve().parents[2]
 FMU_DIR = REPO / "fmus" / "dist"
@@ -250,17 +251,6 @@ def test_a_second_ctrl_c_while_the_results_are_written_keeps_the_summary(tmp_pat
         tmp_path, *_stopped_run(tmp_path, [(signal.SIGINT, 0.0), (signal.SIGINT, 0.3)]))
 
 
-SWEEP = """[scenario]
-name = "sw"
-kind = "sweep"
-[panel]
-nx = 4
-ny = 3
-[sweep]
-parameter = "tethers.diameter"
-values = [2.8e-3]
-analysis = "equilibrium"
-"""
 
 
 @pytest.mark.parametrize("text, inodes, missing", [

@@ -12,19 +12,9 @@ from pathlib import Path
 import pytest
 
 from orchestrator.cli import main
+from tests.conftest import SWEEP
 
 REPO = Path(__file__).resolve().parents[2]
-SWEEP = """[scenario]
-name = "sw"
-kind = "sweep"
-[panel]
-nx = 4
-ny = 3
-[sweep]
-parameter = "tethers.diameter"
-values = [2.8e-3]
-analysis = "equilibrium"
-"""
 
 
 @pytest.fixture

@@ -5,7 +5,6 @@ fails on the Structure's port table, which names the default mesh's nodes)."""
 from __future__ import annotations
 
 import csv
-from pathlib import Path
 
 import numpy as np
 import pytest

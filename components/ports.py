@@ -12,7 +12,7 @@ import functools
 import math
 import reprlib
 from dataclasses import dataclass
-from typing import Any, ClassVar, Iterable, NamedTuple
+from typing import Any, ClassVar, Iterable, Mapping, NamedTuple
 
 import numpy as np
 
@@ -245,6 +245,9 @@ class PortedComponent(abc.ABC):
     PORTS: ClassVar[tuple[Port, ...]] = ()
     # the longest sub-step of the component's integrator [s]; None: it takes a step whole
     max_substep: float | None = None
+    # the parameters some outputs are named by (the Structure's mesh: its fields' nodes);
+    # PORTS is the table at their start values, the one an FMU of the component is built with
+    port_parameters: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, **parameters: Any):
         self.parameters = self._checked("parameter", parameters, fill=True)
@@ -256,6 +259,19 @@ class PortedComponent(abc.ABC):
     def ports(cls, causality: str | None = None) -> tuple[Port, ...]:
         """The ports of one causality (all if None), in table order."""
         return tuple(p for p in cls.PORTS if causality is None or p.causality == causality)
+
+    @classmethod
+    def ports_for(cls, parameters: Mapping[str, Any]) -> tuple[Port, ...]:
+        """The port table of an instance with ``parameters``: ``PORTS`` unless one of the
+        ``port_parameters`` differs from its start value (then ``port_table`` of them)."""
+        changed = {n: cls.port(n).coerce(parameters[n]) for n in cls.port_parameters
+                   if n in parameters and cls.port(n).coerce(parameters[n]) != cls.port(n).start}
+        return cls.port_table(**changed) if changed else cls.PORTS
+
+    @classmethod
+    def port_table(cls, **parameters: Any) -> tuple[Port, ...]:
+        """The port table for values of ``port_parameters`` (none by default)."""
+        raise NotImplementedError(f"{cls.__name__} has no port parameters")
 
     @classmethod
     def port(cls, name: str) -> Port:

@@ -55,6 +55,7 @@ RADIATION_PRESSURE = ("off", "on")
 _FRACTION = Range(0.0, 1.0)
 
 
+@functools.cache
 def port_table(nx: int = 15, ny: int = 14) -> tuple[Port, ...]:
     """Ports of a Structure on an nx × ny sub-panel grid (the w and tension fields depend on it)."""
     ports = parameter_ports(StructureParams, PARAMETERS) + [
@@ -135,6 +136,8 @@ class Structure(PortedComponent):
     """Panel FEM + tethers under prescribed attitude motion, Newmark-integrated."""
 
     PORTS = port_table()
+    port_parameters = ("nx", "ny")        # the fields' ports are named by the tether nodes
+    port_table = staticmethod(port_table)
     # the monolithic solve (``components.coupled``) steps these rows with the attitude's
     coupling_role = "panel"
 

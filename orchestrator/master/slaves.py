@@ -106,15 +106,19 @@ class InProcessSlave(Slave):
     Parameters
     ----------
     component_class : type[PortedComponent]
-        The component; its ``PORTS`` table is the slave's port table.
+        The component; its port table for ``parameters`` is the slave's (``ports_for``: the
+        Structure's fields are named by its mesh's nodes).
     name : str
         Instance name of the slave in the system.
+    parameters : mapping, optional
+        The parameters it will be given, as far as its port table depends on them.
     """
 
-    def __init__(self, component_class: type[PortedComponent], name: str):
+    def __init__(self, component_class: type[PortedComponent], name: str,
+                 parameters: Mapping[str, Any] | None = None):
         super().__init__(name)
         self.component_class = component_class
-        self._ports = {p.name: p for p in component_class.PORTS}
+        self._ports = {p.name: p for p in component_class.ports_for(parameters or {})}
         self._parameters: dict[str, Any] = {}
         self._pending_inputs: dict[str, Any] = {}
         self.model: PortedComponent | None = None

@@ -52,6 +52,7 @@ def load_slaves(structure: SystemStructure, fmu_dir: Path,
     """An FMU slave per element, each FMU instantiated once. BadInput, prefixed by
     ``where(element)``, for an element that cannot be loaded (not an FMU, a wrong binary,
     FMI 1 or 3, no co-simulation …); nothing stays loaded then."""
+    _check_port_tables(structure, where)
     paths = fmu_paths(structure, fmu_dir)
     slaves: dict[str, Slave] = {}
     try:
@@ -61,6 +62,27 @@ def load_slaves(structure: SystemStructure, fmu_dir: Path,
         terminate(slaves)
         raise
     return slaves
+
+
+def _check_port_tables(structure: SystemStructure, where: Callable[[str], str]) -> None:
+    """Our FMUs are built with each component's ``PORTS``: a component whose outputs are named
+    by parameters (the Structure's fields by its mesh's nodes) runs through its FMU only with
+    their start values; BadInput naming the keys otherwise (the monolithic solve, whose
+    in-process slaves take the port table of their parameters, runs any)."""
+    for name, element in structure.elements.items():
+        entry = element.entry
+        if entry is None or entry.component.ports_for(element.parameters) is entry.component.PORTS:
+            continue
+        component = entry.component
+        keys = {spec.param: key for key, spec in entry.keys.items() if spec.param}
+        given = ", ".join(f"{keys.get(n, f'system.parameters.{name}.{n}')} = "
+                          f"{element.parameters[n]!r}" for n in component.port_parameters)
+        built = ", ".join(f"{n} = {component.port(n).start!r}" for n in component.port_parameters)
+        raise BadInput(f"{where(name)}{given}: the {name} FMU names its outputs for {built} "
+                       f"(its fields per tether node), and an FMU's variables are fixed when "
+                       f"it is built (FMI 2.0): run this system with simulation.solver = "
+                       f"'monolithic', which takes any, or give an FMU built for it "
+                       f"(simulation.{name.lower()}_fmu)")
 
 
 def checked_system(slaves: dict[str, Slave], structure: SystemStructure,
@@ -113,7 +135,8 @@ def _in_process(structure: SystemStructure, where: Callable[[str], str]) -> Syst
                          [(c.source, c.target) for c in structure.connections])
     except ValueError as exc:
         raise BadInput(f"{where('')}simulation.solver = 'monolithic': {exc}") from None
-    slaves = {n: InProcessSlave(e.entry.component, n) for n, e in structure.elements.items()}
+    slaves = {n: InProcessSlave(e.entry.component, n, e.parameters)
+              for n, e in structure.elements.items()}
     return System(slaves, list(structure.connections), structure.parameters)
 
 

@@ -1,7 +1,7 @@
 """The closed-loop sweep (sweep.analysis = "closed_loop", orchestrator/run/closed_loop.py): ERA
 against a closed form, a small sweep whose co-simulated attitude damping is the linear model's,
-and its table, figure and report section. The paper's panel (a simulation of a smaller mesh
-fails on the Structure's port table, which names the default mesh's nodes)."""
+and its table, figure and report section. The paper's panel (our Structure FMU names the
+tether nodes of its 15 x 14 sub-panels: a co-simulation of another panel size is refused)."""
 from __future__ import annotations
 
 import csv

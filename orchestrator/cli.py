@@ -90,11 +90,11 @@ def _execute(plan, out: Path, scheduler: str | None, parallel: bool, runner=None
     from orchestrator.engine.cluster import engine_for
     from orchestrator.run.folder import run_into
 
-    engine = engine_for(parallel, scheduler)                   # unreachable: exit 2
     summary = None
     try:
         with plan:
             try:
+                engine = engine_for(parallel, scheduler)       # unreachable: exit 2
                 with engine:
                     summary = run_into(plan, out, runner, draw_apart)  # a busy folder: exit 2
             except (BadInput, MachineFailure):
@@ -251,8 +251,10 @@ def _parser() -> argparse.ArgumentParser:
                           help="the runs on the Dask scheduler at ADDRESS; default: an "
                           "embedded 2-worker LocalCluster; 'none': serially")
     converge.set_defaults(command=_converge)
-    reproduce = commands.add_parser("reproduce", help="run every paper and Sun scenario and "
-                                    "write report.md against the published numbers")
+    reproduce = commands.add_parser("reproduce", help="run every paper, Sun and control "
+                                    "scenario (simulations with their twins) and the "
+                                    "ensembles, and write report.md against the published "
+                                    "numbers")
     reproduce.add_argument("--out", type=_folder, help="folder (default results/reproduce)")
     reproduce.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                            help="override a key in every scenario that has it, e.g. "

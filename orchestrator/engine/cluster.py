@@ -9,8 +9,9 @@ bad input, reported before anything is written). Workers import the function's m
 project must be installed where they run (it is, editable, for a ``LocalCluster``), and
 relative paths in a scenario are read from the workers' working folder.
 
-``ssps run --scheduler ADDRESS`` picks the engine (``none``: serial); ``execute`` run without
-one, e.g. by ``ssps reproduce``, sweeps on a fresh ``LocalCluster``.
+``ssps run --scheduler ADDRESS`` picks the engine (``none``: serial); a run without an active
+engine maps its points on a fresh ``LocalCluster`` (``ssps reproduce`` keeps one active for
+all its sweeps, twins and ensembles).
 """
 from __future__ import annotations
 
@@ -216,8 +217,9 @@ def engine_for(parallel: bool, scheduler: str | None) -> Engine:
     """
     if scheduler is not None and scheduler != SERIAL:
         if not parallel:
-            raise BadInput(f"--scheduler {named(repr(scheduler))}: only a sweep's points run "
-                           "on a scheduler; this run has none")
+            raise BadInput(f"--scheduler {named(repr(scheduler))}: only a sweep's points, an "
+                           "ensemble's members and ssps converge's runs run on a scheduler; "
+                           "this run has none")
         return DaskEngine(checked_address(scheduler))
     return Engine() if not parallel or scheduler == SERIAL else DaskEngine()
 

@@ -35,9 +35,11 @@ WHY = ("fig19b's motion is sensitive: a perturbation grows about tenfold per orb
 
 
 def refined(scenario: Scenario, e: int = REFINED_E) -> Scenario:
-    """The same run with e × e plate elements per sub-panel, named ``<name>_e<e>``."""
+    """The same run with e × e plate elements per sub-panel, named ``<name>_e<e>``, alone
+    (without the main job's twin: the comparison is of the two runs)."""
     return Scenario(scenario.path, scenario.values | {
         "panel.elements_per_subpanel": e, "scenario.name": f"{scenario.name}_e{e}",
+        "ensemble.members": 1,
         "scenario.description": f"{scenario.description} — {e} × {e} elements per sub-panel"})
 
 

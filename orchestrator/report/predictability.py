@@ -48,8 +48,8 @@ def twin_lines(summary: dict) -> list[str]:
 
 def section(runs: dict[str, dict], ensembles: dict[str, tuple[Any, dict]], out: Path
             ) -> list[str]:
-    """The section's lines: ``runs`` {name: summary} (the paper's and the Sun's, with their
-    twins), ``ensembles`` {name: (scenario, summary)}, folders under ``out``."""
+    """The section's lines: ``runs`` {name: summary} (the paper's, the Sun's and the control
+    runs, with their twins), ``ensembles`` {name: (scenario, summary)}, folders under ``out``."""
     lines = ["## Predictability: the paper's conclusion (ii)", "", f"> {CONCLUSION}", "",
              "Measured as sensitivity to the initial conditions (docs/predictability.md): each "
              "run beside its twin, or an ensemble, whose initial rates are nudged; the spread "

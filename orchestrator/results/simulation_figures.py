@@ -56,12 +56,11 @@ FIGURES = {"euler_angles.png": _angles, "slack.png": _slack, "sun.png": _sun,
 def shares(cpus: int | None, load: float = 0.0) -> tuple[tuple[str, ...], ...]:
     """The figures in shares, one per figure worker: Fig. 18 apart from the rest (about equal
     drawing time: the main job's 0.5 s and 0.4 s) when a CPU is idle besides the one that
-    steps — more than two ``cpus``, or two with a 1-minute ``load`` average below 1 —, else all
-    in one. Measured on this 2-core machine, a 1-orbit fig19b run: quiet, two workers drew in
-    0.41 s where one took 0.82-0.92 s, the stepping no slower; at a load of 7 the second
-    worker's 0.8 s of CPU (its interpreter, numpy and matplotlib) cost the main job wall time."""
-    cpus = cpus or 1
-    if cpus < 2 or cpus == 2 and load >= 1.0:
+    steps (``cpus`` less the 1-minute ``load`` average more than 1), else all in one.
+    Measured on this 2-core machine, a 1-orbit fig19b run: quiet, two workers drew in 0.41 s
+    where one took 0.82-0.92 s, the stepping no slower; at a load of 7 the second worker's
+    0.8 s of CPU (its interpreter, numpy and matplotlib) cost the main job wall time."""
+    if (cpus or 1) - load <= 1.0:
         return (tuple(FIGURES),)
     return (("deformation_history.png",), ("euler_angles.png", "slack.png", "sun.png"))
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from orchestrator.engine import cluster
 from orchestrator.engine.progress import PointsProgress
-from orchestrator.results import histories, predictability, simulation_files
+from orchestrator.results import figure_worker, histories, predictability, simulation_files
 from orchestrator.results.records import AXES, simulation_summary, slave_failure
 from orchestrator.run.plan import RunPlan, from_scenario
 from orchestrator.safety import atomic, interrupts
@@ -52,14 +52,21 @@ def nudges(scenario: Scenario, members: int | None = None) -> list[dict[str, Any
                          v["ensemble.relative"], v["ensemble.absolute"])
 
 
-def run_ensemble(plan: RunPlan, out_dir: Path, out: dict[str, Any]) -> None:
-    """Member 0 as a simulation runs (its summary in ``out["simulate"]``, its files), the
-    other members beside it, then ``out["ensemble"]`` and the ensemble's files."""
+# what a member that was stopped, not failed, has as its error
+_STOPPED = (cluster.INTERRUPTED, "did not finish")
+
+
+def run_ensemble(plan: RunPlan, out_dir: Path, out: dict[str, Any],
+                 shares: tuple[tuple[str, ...], ...] = ()) -> None:
+    """Member 0 as a simulation runs (its summary in ``out["simulate"]``, its files, its
+    figures drawn by workers of ``shares``: ``results.figure_worker``), the other members
+    beside it, then ``out["ensemble"]`` and the ensemble's files."""
     scenario = plan.scenario
     members = nudges(scenario)
     args = [(str(scenario.path), scenario.values | m) for m in members[1:]]
     engine = cluster.active_engine()
-    with cluster.DaskEngine() if engine is None else contextlib.nullcontext(engine) as on:
+    with figure_worker.started(shares) as workers, \
+            cluster.DaskEngine() if engine is None else contextlib.nullcontext(engine) as on:
         batch = on.start(member, args)
         first = plan.simulate(label=f"{plan.name} (member 0 of {len(members)})")
         if first.result.complete or first.result.error is not None:
@@ -70,26 +77,30 @@ def run_ensemble(plan: RunPlan, out_dir: Path, out: dict[str, Any]) -> None:
                 progress.close()
         else:                                   # Ctrl-C stopped member 0: stop the others
             outcomes = batch.cancel()
-    out["simulate"] = simulation_summary(first)
-    if first.result.error:
-        out["error"] = slave_failure(first.result.error)
-    kept = [histories.from_records(first.times, first.records)
-            if first.result.complete else None]
-    kept += [result["history"] if result and result.get("complete") else None
-             for result, _ in outcomes]
-    walls = [first.result.wall_time_s] + [(result or {}).get("simulate", {}).get("wall_time_s")
-                                          for result, _ in outcomes]
-    out["ensemble"] = summary(scenario, members, outcomes, kept) | {"wall_time_s": walls}
-    with interrupts.shielded():
-        simulation_files.write(first, out_dir, plan.title)
-        write(out["ensemble"], kept, out_dir, plan.title)
+        out["simulate"] = simulation_summary(first)
+        if first.result.error:
+            out["error"] = slave_failure(first.result.error)
+        kept = [histories.from_records(first.times, first.records)
+                if first.result.complete else None]
+        kept += [result["history"] if result and result.get("complete") else None
+                 for result, _ in outcomes]
+        walls = [first.result.wall_time_s] + [
+            (result or {}).get("simulate", {}).get("wall_time_s") for result, _ in outcomes]
+        out["ensemble"] = summary(scenario, members, outcomes, kept) | {"wall_time_s": walls}
+        broken = [f for f in out["ensemble"]["failed"] if f["error"] not in _STOPPED]
+        if broken and "error" not in out:   # a failure, not a stop: the run failed (exit 1)
+            out["error"] = f"ensemble member {broken[0]['member']}: {broken[0]['error']}"
+        with interrupts.shielded():
+            simulation_files.write(first, out_dir, plan.title, workers)
+            write(out["ensemble"], kept, out_dir, plan.title)
 
 
 def summary(scenario: Scenario, members: list[dict], outcomes: list, kept: list
             ) -> dict[str, Any]:
     """``summary["ensemble"]``: the settings and nudges, the members that did not finish
     (``failed``: member, error; named on stderr), and per angle the predictability
-    (``angles``) of those that did; ``complete`` when every member finished."""
+    (``angles``) of those that did; ``complete`` unless a member was stopped (a member that
+    failed is the run's ``error``)."""
     v = scenario.values
     failed = [{"member": i + 1, "error": error or result.get("error", "did not finish")}
               for i, (result, error) in enumerate(outcomes)
@@ -105,7 +116,8 @@ def summary(scenario: Scenario, members: list[dict], outcomes: list, kept: list
     return {"members": v["ensemble.members"], "seed": v["ensemble.seed"],
             "relative": v["ensemble.relative"], "absolute": v["ensemble.absolute"],
             "fraction": v["ensemble.fraction"], "nudged": members, "failed": failed,
-            "finished": len(done), "orbit_s": period, "complete": not failed,
+            "finished": len(done), "orbit_s": period,
+            "complete": not any(f["error"] in _STOPPED for f in failed),
             "angles": analyse(aligned(done), period, v["ensemble.fraction"])
             if len(done) >= 2 else None}
 

@@ -133,11 +133,13 @@ def _run_statics(plan: RunPlan, out_dir: Path, out: dict[str, Any]) -> None:
 
 def _run_simulation(plan: RunPlan, out_dir: Path, out: dict[str, Any],
                     draw_apart: bool) -> None:
+    # an ensemble's other members step beside member 0 (on this machine's cores, with the
+    # embedded cluster): one CPU more is busy
+    busy = os.getloadavg()[0] + (1.0 if plan.parallel else 0.0)
+    shares = simulation_figures.shares(os.cpu_count(), busy) if draw_apart else ()
     if plan.parallel:                    # an ensemble (run.ensemble)
-        ensemble.run_ensemble(plan, out_dir, out)
+        ensemble.run_ensemble(plan, out_dir, out, shares)
         return
-    shares = (simulation_figures.shares(os.cpu_count(), os.getloadavg()[0]) if draw_apart
-              else ())
     with figure_worker.started(shares) as workers:
         sim = plan.simulate()
         out["simulate"] = simulation_summary(sim)

@@ -71,7 +71,8 @@ def _check_port_tables(structure: SystemStructure, where: Callable[[str], str]) 
     in-process slaves take the port table of their parameters, runs any)."""
     for name, element in structure.elements.items():
         entry = element.entry
-        if entry is None or entry.component.ports_for(element.parameters) is entry.component.PORTS:
+        if (entry is None or element.fmu is not None           # an FMU given: its own ports
+                or entry.component.ports_for(element.parameters) is entry.component.PORTS):
             continue
         component = entry.component
         keys = {spec.param: key for key, spec in entry.keys.items() if spec.param}

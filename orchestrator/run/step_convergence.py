@@ -104,17 +104,21 @@ def analyse(series: list[np.ndarray], balances: list[dict | None]) -> dict[str, 
 
 
 def _runs(scenario: Scenario, values: list[dict], label: str) -> list:
-    """The outcomes of ``ensemble.member`` at each of ``values`` on the active engine."""
-    return cluster.run_points(ensemble.member,
-                                  [(str(scenario.path), v) for v in values],
+    """The outcomes of ``ensemble.member`` at each of ``values`` on the active engine; a
+    Ctrl-C or SIGTERM meanwhile (the engine's interrupted outcomes) is raised as the stop it
+    is — not a failed run nor a window without a twin — for ``run_into`` to record (exit 130)."""
+    outcomes = cluster.run_points(ensemble.member, [(str(scenario.path), v) for v in values],
                                   f"{scenario.name} {label}", "runs")
+    if any(error == cluster.INTERRUPTED for _, error in outcomes):
+        raise KeyboardInterrupt
+    return outcomes
 
 
 MAX_LEVELS = 5        # h/16: 16 runs' worth of steps in the finest alone
 
 
 def checked_runner(scenario: Scenario, levels: int, orbits: float | None):
-    """The runner of ``run.execute`` for ``ssps converge``; BadInput (exit 2) when the
+    """The runner of ``run_into`` for ``ssps converge``; BadInput (exit 2) when the
     scenario is not a simulation, ``levels`` is not 3 to ``MAX_LEVELS``, ``orbits`` is not
     > 0, or the finest step's run is beyond the machine (``caps.run_complaint``)."""
     where = f"{scenario.path}"

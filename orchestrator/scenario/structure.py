@@ -231,7 +231,7 @@ def check(structure: SystemStructure, where: str = "",
     ``foreign`` FMUs' ({element: its model description's ports}, when read): those of a
     foreign FMU not given wait for its model description (``master.system.check_structure``).
     BadInput naming the connection otherwise."""
-    ports = {name: {p.name: p for p in e.entry.component.PORTS}
+    ports = {name: {p.name: p for p in e.entry.component.ports_for(e.parameters)}
              for name, e in structure.elements.items() if e.entry is not None}
     ports |= dict(foreign or {})
     for c in structure.connections:

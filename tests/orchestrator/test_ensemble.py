@@ -7,18 +7,16 @@ from __future__ import annotations
 import json
 import math
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from growth_toy import growth_toy
 from interrupting import interrupted
 from orchestrator.cli import main
-from orchestrator.scenario import registry
 from orchestrator.scenario.members import draws, member_values
 
-TOY = Path(__file__).resolve().parents[1] / "toy"
 PAPER = Path(__file__).resolve().parents[2] / "scenarios" / "paper"
 
 
@@ -42,22 +40,15 @@ def test_member_zero_is_the_run_and_member_one_its_exact_twin():
 def toy_run(tmp_path_factory):
     """tests/toy/growth_ensemble.toml run serially (the toy is registered in this process):
     (summary, ensemble.npz, scenario values)."""
-    sys.path.insert(0, str(TOY))
-    from growth_entry import ENTRY
-
-    registry.register(ENTRY)
-    try:
+    with growth_toy() as toy:
         out = tmp_path_factory.mktemp("toy")
-        assert main(["run", str(TOY / "growth_ensemble.toml"), "--out", str(out),
+        assert main(["run", str(toy), "--out", str(out),
                      "--scheduler", "none"]) == 0
         summary = json.loads((out / "summary.json").read_text())
         with np.load(out / "ensemble.npz", allow_pickle=False) as z:
             arrays = dict(z)
         assert (out / "predictability.png").stat().st_size > 0
         assert (out / "timeseries.csv").is_file(), "member 0 writes the run's own files"
-    finally:
-        registry.unregister(ENTRY.name)
-        sys.path.remove(str(TOY))
     return summary, arrays
 
 
@@ -182,3 +173,23 @@ def test_ctrl_c_keeps_the_members_that_finished(tmp_path):
     assert {f["error"] for f in e["failed"]} == {"interrupted (Ctrl-C) before it finished"}
     with np.load(out / "ensemble.npz", allow_pickle=False) as z:
         assert z["euler_angles_rad"].shape[0] == e["finished"] and z["member"][0] == 0
+
+
+def test_a_member_that_fails_is_the_runs_failure_not_a_stop(tmp_path, monkeypatch, capsys):
+    """A twin whose run raised was counted as not finished: complete false without an error,
+    which the command reported as 'interrupted', exit 130. It is the run's failure (exit 1)
+    naming the member, the run itself kept."""
+    from orchestrator.run import ensemble
+
+    def failing(path, values):
+        raise RuntimeError("the twin's slave broke")
+
+    monkeypatch.setattr(ensemble, "member", failing)
+    with growth_toy() as toy:
+        out = tmp_path / "toy"
+        assert main(["run", str(toy), "--out", str(out),
+                     "--scheduler", "none", "--set", "ensemble.members=2"]) == 1
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is False and "interrupted" not in capsys.readouterr().err
+    assert summary["error"].startswith("ensemble member 1:") and "broke" in summary["error"]
+    assert summary["simulate"]["complete"] is True and (out / "timeseries.csv").is_file()

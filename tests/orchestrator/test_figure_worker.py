@@ -40,7 +40,7 @@ def _figures(folder):
     return sorted(p.name for p in folder.iterdir() if p.suffix == ".png")
 
 
-@pytest.mark.parametrize("cpus, load, count", [(2, 1.5, 1), (2, 0.4, 2), (8, 7.5, 2)])
+@pytest.mark.parametrize("cpus, load, count", [(2, 1.5, 1), (2, 0.4, 2), (8, 7.5, 1), (8, 3.0, 2)])
 def test_the_workers_draw_the_figures_while_the_tables_are_written(tmp_path, monkeypatch,
                                                                    cpus, load, count):
     """One worker on two busy CPUs, two where a CPU is idle besides the stepping one, each

@@ -3,6 +3,7 @@ address took 12–13 s and ended in a ``Client.__del__`` traceback, ``''`` ran a
 without a word, a server that accepts the connection and never answers hung the run for good
 (SIGTERM did not end it), and one that answers HTTP gave a raw traceback."""
 import contextlib
+import os
 import socket
 import subprocess
 import sys
@@ -43,7 +44,7 @@ def test_a_malformed_address_is_refused_before_anything_is_tried(sweep, capsys, 
 
 def test_a_scheduler_for_a_run_without_points_is_refused(small, capsys):
     assert main(["run", str(small), "--scheduler", "tcp://127.0.0.1:8786"]) == 2
-    assert "only a sweep's points run on a scheduler" in capsys.readouterr().err
+    assert "this run has none" in capsys.readouterr().err
 
 
 @contextlib.contextmanager
@@ -87,3 +88,20 @@ def test_a_server_that_is_no_scheduler_is_bad_input(sweep, answer, words):
     assert result.returncode == 2, result.stderr[-2000:]
     assert words in result.stderr and "Traceback" not in result.stderr, result.stderr
     assert not (sweep.parent / "out").exists()
+
+
+def test_a_refused_scheduler_leaves_no_fmu_loaded(tmp_path):
+    """The engine is asked for inside the run plan's block: a --scheduler refused after the
+    system was loaded (here: a run without points) terminates the FMUs and removes their
+    temporary folders (the plan was left open: three ssps_fmu_* folders stayed behind)."""
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    result = subprocess.run(
+        [sys.executable, "-m", "orchestrator.cli", "run",
+         str(REPO / "scenarios" / "paper" / "fig22_dynamics_leo_pinned_thermal.toml"),
+         "--out", str(tmp_path / "out"), "--set", "simulation.orbits=0.01",
+         "--scheduler", "tcp://127.0.0.1:9"],
+        capture_output=True, text=True, cwd=REPO, timeout=600,
+        env={**os.environ, "OPENBLAS_NUM_THREADS": "1", "TMPDIR": str(tmp)})
+    assert result.returncode == 2 and "this run has none" in result.stderr, result.stderr
+    assert list(tmp.iterdir()) == [], "the FMUs' temporary folders are removed"

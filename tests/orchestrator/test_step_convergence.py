@@ -4,19 +4,17 @@ from __future__ import annotations
 
 import csv
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from growth_toy import growth_toy
 from orchestrator.cli import main
 from orchestrator.results.records import euler_angles
 from orchestrator.run.plan import from_scenario
-from orchestrator.scenario import registry
 from orchestrator.scenario.file import load
 
-TOY = Path(__file__).resolve().parents[1] / "toy"
 FIG19B = Path(__file__).resolve().parents[2] / "scenarios" / "paper" / \
     "fig19b_dynamics_leo_thermal.toml"
 MONOLITHIC = "simulation.solver=\"monolithic\""
@@ -57,17 +55,10 @@ def test_the_error_at_h_is_the_true_error(tmp_path):
 def test_the_window_is_the_twins_horizon(tmp_path):
     """The toy's saddle (pitch) crosses its threshold at 3.36 of 5 orbits: the steps rerun
     that far, to the last whole coarse step; the twin's horizons are in the summary."""
-    sys.path.insert(0, str(TOY))
-    from growth_entry import ENTRY
-
-    registry.register(ENTRY)
-    try:
+    with growth_toy() as toy:
         out = tmp_path / "toy"
-        assert main(["converge", str(TOY / "growth_ensemble.toml"), "--out", str(out),
+        assert main(["converge", str(toy), "--out", str(out),
                      "--scheduler", "none"]) == 0
-    finally:
-        registry.unregister(ENTRY.name)
-        sys.path.remove(str(TOY))
     c = json.loads((out / "summary.json").read_text())["convergence"]
     horizon = c["twin"]["pitch"]["horizon_orbits"]
     assert c["window_from"] == "twin horizon" and 3.0 < horizon < 3.7
@@ -93,3 +84,29 @@ def test_only_a_simulation_converges(tmp_path, capsys):
     modes = FIG19B.parent / "fig05_modes_leo.toml"
     assert main(["converge", str(modes), "--out", str(tmp_path / "out")]) == 2
     assert "ssps converge reruns a simulation" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("stopped_call", [1, 3], ids=["in_the_twin", "in_the_steps"])
+def test_a_stop_during_its_runs_is_exit_130_not_a_failure(tmp_path, monkeypatch, stopped_call):
+    """Ctrl-C while the twin ran was taken for a twin that did not finish (every step's run
+    went on: exit 0, the window the whole run); while the steps ran, for a failed run (exit
+    1). A stop is exit 130, the summary incomplete and saying it was stopped, nothing run
+    after it."""
+    from orchestrator.run import ensemble
+
+    calls, member = [], ensemble.member
+
+    def stopped_at_one(path, values):
+        calls.append(values["simulation.step"])
+        if len(calls) == stopped_call:
+            raise KeyboardInterrupt
+        return member(path, values)
+
+    monkeypatch.setattr(ensemble, "member", stopped_at_one)
+    with growth_toy() as toy:
+        out = tmp_path / "toy"
+        assert main(["converge", str(toy), "--out", str(out),
+                     "--scheduler", "none"]) == 130
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is False and summary["error"].startswith("interrupted")
+    assert len(calls) == stopped_call, "no run after the stop"

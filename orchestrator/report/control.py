@@ -100,7 +100,7 @@ def _sweep(name: str, scenario, summary: dict, out: Path) -> list[str]:
                      f" at {worst['natural_frequency_rad_s'] / rate:.3g} n; max torque "
                      f"{point.get('max_torque_N_m', float('nan')):.3g} N m, max slack "
                      f"{point.get('simulate', {}).get('max_slack_count')})")
-    lines += table(["bandwidth [n]", "mode", "|s| [n]", "ζ linear model",
+    lines += table(["bandwidth [n]", "mode", "ω_n [n]", "ζ linear model",
                     "ζ co-simulation (ERA)", "ζ ERA on the linear response"], rows) + [""]
     lines += ["Least-damped closed-loop pole of the linear model per bandwidth: "
               + "; ".join(least) + ".", ""]

@@ -19,10 +19,14 @@ def fmt(value: Any) -> str:
 
 def table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list[str]:
     """The lines of a Markdown table; each cell through ``fmt``, except strings as given, and a
-    row shorter than the header padded with blank cells."""
-    lines = ["| " + " | ".join(header) + " |", "|---" * len(header) + "|"]
+    row shorter than the header padded with blank cells. A '|' in a cell is escaped (``\\|``):
+    bare, it splits the cell and shifts every column after it (the control section's header
+    "|s| [n]" did)."""
+    def row_line(cells):
+        return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+    lines = [row_line(header), "|---" * len(header) + "|"]
     for row in rows:
         cells = [c if isinstance(c, str) else fmt(c) for c in row]
         cells += [""] * (len(header) - len(cells))
-        lines.append("| " + " | ".join(cells) + " |")
+        lines.append(row_line(cells))
     return lines

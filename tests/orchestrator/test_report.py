@@ -4,10 +4,12 @@ difference, the reason where the paper is inconsistent, and tables with nothing 
 The synthetic summaries carry the figures of a full ``ssps reproduce`` (2026-12-16) rounded,
 so the report they give has the same verdicts: Fig. 22's largest yaw, the libration from the
 initial rates, exceeds the bound and its thermally induced part does not."""
+import re
+
 import pytest
 
 from orchestrator.results.labels import NAMED
-from orchestrator.report.markdown import EMPTY
+from orchestrator.report.markdown import EMPTY, table
 from orchestrator.report.published import GEO_TENSION, PUBLISHED
 from orchestrator.report.reproduce import PAPER_SCENARIOS, render
 from orchestrator.scenario.file import load
@@ -116,7 +118,17 @@ def table_row(report, quantity, name):
 
 
 def cells(line):
-    return [c.strip() for c in line.strip().strip("|").split("|")]
+    """A table row's cells, split as Markdown does: at every '|' but an escaped one."""
+    return [c.strip().replace("\\|", "|")
+            for c in re.split(r"(?<!\\)\|", line.strip()[1:-1])]
+
+
+def test_a_bar_in_a_cell_keeps_the_columns():
+    """The control section's header "|s| [n]" split into three cells and emptied the columns
+    after it; a '|' in a cell is escaped and read back whole."""
+    header, rule, row = table(["bandwidth", "|s| [n]", "ζ"], [["1", "a|b", "0.5"]])
+    assert rule.count("|") == 4
+    assert cells(header) == ["bandwidth", "|s| [n]", "ζ"] and cells(row) == ["1", "a|b", "0.5"]
 
 
 def tables(report):

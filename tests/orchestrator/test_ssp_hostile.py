@@ -171,16 +171,17 @@ def test_a_component_fmu_without_a_model_description_is_bad_input(tmp_path, priv
 @pytest.mark.slow
 def test_a_real_bomb_inside_an_fmu_inside_the_archive_writes_nothing(exported, tmp_path,
                                                                      private_tmp, capsys):
-    """Not a crafted header: 300 MiB of zeros deflated to ~300 kB in the Structure's FMU,
-    which sits in the SSP archive (this is what wrote GiBs to /tmp). The archive passes its
-    own check; the FMU is refused from its headers before a byte of the member is written."""
+    """Not a crafted header: 300 MiB of zeros deflated to ~300 kB in the Structure's FMU
+    (itself ~2 MB with the kernels it carries), which sits in the SSP archive (this is what
+    wrote GiBs to /tmp). The archive passes its own check; the FMU is refused from its
+    headers before a byte of the member is written."""
     fmu = tmp_path / "Structure.fmu"
     with zipfile.ZipFile(exported) as zf:
         fmu.write_bytes(zf.read("resources/Structure.fmu"))
     bomb = copy_zip(fmu, tmp_path / "bomb.fmu")
     with zipfile.ZipFile(bomb, "a", zipfile.ZIP_DEFLATED) as zf:
         zf.writestr("resources/zeros.bin", bytes(300 * 2 ** 20))
-    assert bomb.stat().st_size < 2 * 2 ** 20
+    assert bomb.stat().st_size < fmu.stat().st_size + 2 ** 20, "the zeros deflated"
     archive = copy_zip(exported, tmp_path / "bomb.ssp", drop=("resources/Structure.fmu",),
                        extra={"resources/Structure.fmu": bomb.read_bytes()})
     _refused(archive, tmp_path, private_tmp, capsys, "ssd:Component 'Structure'",

@@ -63,7 +63,8 @@ def _run(args: argparse.Namespace) -> int:
     from orchestrator.run.folder import OUTPUTS
 
     plan, out = _plan(args.scenario, args.set, args.out, OUTPUTS)
-    return _execute(plan, out, args.scheduler, plan.parallel, draw_apart=True)
+    return _execute(plan, out, args.scheduler, plan.parallel, draw_apart=True,
+                    tasks=plan.tasks)
 
 
 def _converge(args: argparse.Namespace) -> int:
@@ -82,10 +83,10 @@ def _converge(args: argparse.Namespace) -> int:
 
 
 def _execute(plan, out: Path, scheduler: str | None, parallel: bool, runner=None,
-             draw_apart: bool = False) -> int:
+             draw_apart: bool = False, tasks: int | None = None) -> int:
     """Run ``plan`` (with ``runner``, or its kind's; ``run_into``'s ``draw_apart``) into
-    ``out`` on the engine of ``scheduler`` (serial unless ``parallel``), the plan closed after;
-    the exit status."""
+    ``out`` on the engine of ``scheduler`` (serial unless ``parallel``; ``tasks`` at once at
+    most), the plan closed after; the exit status."""
     # Imported after the arguments: bad input is reported without loading the solvers.
     from orchestrator.engine.cluster import engine_for
     from orchestrator.run.folder import run_into
@@ -94,7 +95,7 @@ def _execute(plan, out: Path, scheduler: str | None, parallel: bool, runner=None
     try:
         with plan:
             try:
-                engine = engine_for(parallel, scheduler)       # unreachable: exit 2
+                engine = engine_for(parallel, scheduler, tasks)  # unreachable: exit 2
                 with engine:
                     summary = run_into(plan, out, runner, draw_apart)  # a busy folder: exit 2
             except (BadInput, MachineFailure):

@@ -128,12 +128,15 @@ logging.getLogger("tornado.application").addFilter(_InterruptedSyncNoise())
 
 
 class DaskEngine(Engine):
-    """Points as Dask tasks, on an embedded LocalCluster (``address`` None) or a scheduler."""
+    """Points as Dask tasks, on an embedded LocalCluster of ``workers`` processes (``address``
+    None) or a scheduler."""
 
-    def __init__(self, address: str | None = None, timeout: float | None = None):
+    def __init__(self, address: str | None = None, timeout: float | None = None,
+                 workers: int = LOCAL_WORKERS):
         self.address, self.cluster, self.client, self.scratch = address, None, None, None
         self.timeout = CONNECT_TIMEOUT_s if timeout is None else timeout
-        self.name = f"dask at {address}" if address else f"dask, {LOCAL_WORKERS} local workers"
+        self.workers = workers
+        self.name = f"dask at {address}" if address else f"dask, {workers} local workers"
         if address:
             self.client = _connect(address, self.timeout)
 
@@ -149,7 +152,7 @@ class DaskEngine(Engine):
             try:
                 with _starting():
                     self.cluster = LocalCluster(
-                        n_workers=LOCAL_WORKERS, threads_per_worker=1, processes=True,
+                        n_workers=self.workers, threads_per_worker=1, processes=True,
                         host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR,
                         local_directory=self.scratch, env={"TMPDIR": self.scratch},
                         scheduler_kwargs={"local_directory": self.scratch})
@@ -207,9 +210,10 @@ def _outcome(future) -> Outcome:
             else (None, failure(future.exception())))
 
 
-def engine_for(parallel: bool, scheduler: str | None) -> Engine:
+def engine_for(parallel: bool, scheduler: str | None, tasks: int | None = None) -> Engine:
     """The engine of an ``ssps run`` whose points may run in ``parallel`` (a serial one
-    otherwise).
+    otherwise), ``tasks`` of them at most at a time when known (an embedded cluster starts
+    no more workers: a twin's one).
 
     ``scheduler``: None for an embedded LocalCluster, ``"none"`` for serial, or a scheduler
     address (``tcp://host:port``), checked and reached now: BadInput if it is malformed or
@@ -221,7 +225,9 @@ def engine_for(parallel: bool, scheduler: str | None) -> Engine:
                            "ensemble's members and ssps converge's runs run on a scheduler; "
                            "this run has none")
         return DaskEngine(checked_address(scheduler))
-    return Engine() if not parallel or scheduler == SERIAL else DaskEngine()
+    if not parallel or scheduler == SERIAL:
+        return Engine()
+    return DaskEngine(workers=min(LOCAL_WORKERS, max(1, tasks or LOCAL_WORKERS)))
 
 
 def active_engine() -> Engine | None:

@@ -65,8 +65,12 @@ def run_ensemble(plan: RunPlan, out_dir: Path, out: dict[str, Any],
     members = nudges(scenario)
     args = [(str(scenario.path), scenario.values | m) for m in members[1:]]
     engine = cluster.active_engine()
+    # without an engine, a cluster of its own with no more workers than the members beside
+    # member 0 (a twin: one, a worker process fewer to start and load the FMUs in)
+    own = min(cluster.LOCAL_WORKERS, max(1, len(args)))
     with figure_worker.started(shares) as workers, \
-            cluster.DaskEngine() if engine is None else contextlib.nullcontext(engine) as on:
+            cluster.DaskEngine(workers=own) if engine is None else \
+            contextlib.nullcontext(engine) as on:
         batch = on.start(member, args)
         first = plan.simulate(label=f"{plan.name} (member 0 of {len(members)})")
         if first.result.complete or first.result.error is not None:

@@ -49,6 +49,14 @@ class RunPlan:
         return self.kind == "sweep" or (self.scenario is not None and self.kind == "simulate"
                                         and self.scenario.values["ensemble.members"] > 1)
 
+    @property
+    def tasks(self) -> int | None:
+        """How many of its runs go to the engine at once, when known: an ensemble's members
+        beside member 0 (which runs in this process)."""
+        if self.parallel and self.kind == "simulate":
+            return self.scenario.values["ensemble.members"] - 1
+        return None
+
     def simulate(self, progress: bool = True, label: str | None = None) -> Simulation:
         """Run the plan's system once (the slaves are terminated at the end), with a progress
         bar named ``label`` (default: the plan's name) unless not ``progress``."""

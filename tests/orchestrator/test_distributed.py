@@ -292,3 +292,14 @@ def test_a_stop_after_the_summary_is_written_keeps_its_outcome(sweep_file, monke
     assert closed == [True], "the close went on after the signal"
     assert json.loads((out / "summary.json").read_text())["complete"] is True
     assert "stopped while closing" in capsys.readouterr().err
+
+
+def test_an_embedded_cluster_starts_no_more_workers_than_its_tasks():
+    """A twin sends one run to the engine at a time: its cluster starts one worker, not two
+    (an idle worker process is an interpreter and distributed's imports on the core that the
+    twin and member 0 share); a sweep, or an unknown count, the usual two."""
+    from orchestrator.engine.cluster import LOCAL_WORKERS, engine_for
+
+    assert engine_for(True, None, 1).workers == 1
+    assert engine_for(True, None, 7).workers == LOCAL_WORKERS == 2
+    assert engine_for(True, None).workers == LOCAL_WORKERS

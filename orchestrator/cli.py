@@ -7,8 +7,8 @@ key or value, a number out of its range or beyond the machine's caps, a bad prof
 archive or FMU, an unwritable results folder or one in use by another run, an unreachable
 scheduler; 1 a failure during the run, or of the machine (a full disk, ``ulimit -f``, also
 while an FMU is extracted: ``MachineFailure``) (message on stderr; ``summary.json`` records it,
-``complete: false``, when a run had begun); 130 a run stopped by Ctrl-C or SIGTERM (what was computed is kept,
-``complete: false``).
+``complete: false``, when a run had begun); 130 a run stopped by Ctrl-C or SIGTERM (what was
+computed is kept, ``complete: false``).
 """
 from __future__ import annotations
 
@@ -236,7 +236,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--scheduler", metavar="ADDRESS", type=_scheduler,
                      help="a sweep's points or an ensemble's members on the Dask scheduler at "
                      "ADDRESS (tcp://host:port); "
-                     "default: an embedded 2-worker LocalCluster; 'none': serially")
+                     "default: an embedded LocalCluster of up to 2 workers; 'none': serially")
     run.set_defaults(command=_run)
     converge = commands.add_parser("converge", help="rerun a simulate scenario at h, h/2, h/4 "
                                    "over its predictable window: observed orders and "
@@ -250,7 +250,7 @@ def _parser() -> argparse.ArgumentParser:
                           "a twin at h)")
     converge.add_argument("--scheduler", metavar="ADDRESS", type=_scheduler,
                           help="the runs on the Dask scheduler at ADDRESS; default: an "
-                          "embedded 2-worker LocalCluster; 'none': serially")
+                          "embedded LocalCluster of up to 2 workers; 'none': serially")
     converge.set_defaults(command=_converge)
     reproduce = commands.add_parser("reproduce", help="run every paper, Sun and control "
                                     "scenario (simulations with their twins) and the "

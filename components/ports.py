@@ -246,7 +246,8 @@ class PortedComponent(abc.ABC):
     # the longest sub-step of the component's integrator [s]; None: it takes a step whole
     max_substep: float | None = None
     # the parameters some outputs are named by (the Structure's mesh: its fields' nodes);
-    # PORTS is the table at their start values, the one an FMU of the component is built with
+    # PORTS is the table at their start values, the one an FMU of the component is built with,
+    # and a component that names any also defines ``port_table(**their values)``
     port_parameters: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, **parameters: Any):
@@ -263,15 +264,11 @@ class PortedComponent(abc.ABC):
     @classmethod
     def ports_for(cls, parameters: Mapping[str, Any]) -> tuple[Port, ...]:
         """The port table of an instance with ``parameters``: ``PORTS`` unless one of the
-        ``port_parameters`` differs from its start value (then ``port_table`` of them)."""
+        ``port_parameters`` differs from its start value (then the component's
+        ``port_table`` of those)."""
         changed = {n: cls.port(n).coerce(parameters[n]) for n in cls.port_parameters
                    if n in parameters and cls.port(n).coerce(parameters[n]) != cls.port(n).start}
         return cls.port_table(**changed) if changed else cls.PORTS
-
-    @classmethod
-    def port_table(cls, **parameters: Any) -> tuple[Port, ...]:
-        """The port table for values of ``port_parameters`` (none by default)."""
-        raise NotImplementedError(f"{cls.__name__} has no port parameters")
 
     @classmethod
     def port(cls, name: str) -> Port:

@@ -1,16 +1,19 @@
 """A simulation's figures drawn in worker processes, started before the run steps: they import
 matplotlib while the run steps and draw while the run writes its tables, each its share
 (``simulation_figures.shares``), so that a one-run process (``ssps run``) waits only for what
-is left of the drawing.
+is left of the drawing. An ensemble's first worker then draws its predictability figure too
+(``send_ensemble``), with matplotlib imported already.
 
-A worker (``python -m orchestrator.results.figure_worker``) reads one request from its
-standard input — the arrays as an .npz stream, read with ``allow_pickle=False``, so nothing it
-reads runs code — and writes its figures whole into the results folder (``safety.atomic``).
-It runs in its own session: Ctrl-C at the terminal stops the run, which still draws what it
-computed; the run stops the worker, SIGTERM after ``WAIT_S``, which removes a half-written
-file on its way out. When the worker cannot draw — it failed to start, died, or a figure
-raised — ``drawn`` says so and the caller draws in its own process, where an error is raised
-as it would be without a worker.
+A worker (``python -m orchestrator.results.figure_worker``) reads requests from its standard
+input, each its length (8 bytes, little-endian, at most ``MAX_REQUEST``) and the arrays as an
+.npz stream, read with ``allow_pickle=False``, so nothing it reads runs code; it writes each
+request's figures whole into the results folder (``safety.atomic``), then one byte on its
+standard output (``DRAWN``), and ends at the end of its input. It runs in its own session:
+Ctrl-C at the terminal stops the run, which still draws what it computed; the run stops the
+worker, SIGTERM after ``WAIT_S``, which removes a half-written file on its way out. When the
+worker cannot draw — it failed to start, died, or a figure raised (it then exits 1) —
+``drawn`` says so and the caller draws in its own process, where an error is raised as it
+would be without a worker.
 """
 from __future__ import annotations
 
@@ -19,26 +22,33 @@ import gc
 import io
 import json
 import os
+import select
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
-from typing import Iterator
+from typing import Any, Iterator
 
 import numpy as np
 
 from orchestrator.results import simulation_figures
 
 WAIT_S = 600.0        # the longest wait for the worker's figures [s] before it is stopped
+DRAWN = b"\x01"       # a request's figures are written
+MAX_REQUEST = 1 << 30  # [bytes]: a longer request is refused (a run's arrays are ~10 MB)
+ENSEMBLE_FIGURE = "predictability.png"
 
 
 class FigureWorker:
     """The parent's side: ``start`` the worker of a ``share`` of the figures, ``send`` it a
-    run's arrays once, ``drawn`` waits for it; ``close`` (or the ``with`` block's end) lets
-    it go."""
+    run's arrays (and ``send_ensemble`` an ensemble's), ``drawn`` waits for what it was sent;
+    ``close`` (or the ``with`` block's end) lets it go."""
 
     def __init__(self, process: subprocess.Popen, share: tuple[str, ...]):
-        self.process, self.share, self.sent = process, share, False
+        self.process, self.share = process, share
+        self.sent = self.pending = 0        # requests sent, and those not yet drawn
+        self.failed = False
 
     @classmethod
     def start(cls, share: tuple[str, ...]) -> FigureWorker | None:
@@ -48,7 +58,7 @@ class FigureWorker:
         path = os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)
         try:
             process = subprocess.Popen([sys.executable, "-m", __name__], stdin=subprocess.PIPE,
-                                       stdout=subprocess.DEVNULL,
+                                       stdout=subprocess.PIPE,
                                        env=dict(os.environ, PYTHONPATH=path),
                                        start_new_session=True)
         except OSError:
@@ -59,41 +69,75 @@ class FigureWorker:
              fields: dict[str, np.ndarray] | None, out_dir: Path, title: str) -> None:
         """The worker draws its share of the figures of these arrays
         (``simulation_figures.draw``) into ``out_dir`` while the caller goes on."""
-        meta = {"out_dir": str(Path(out_dir).resolve()), "title": title,
-                "names": list(self.share),
-                "records": list(records), "fields": None if fields is None else list(fields)}
+        meta = {"kind": "simulation", "out_dir": str(Path(out_dir).resolve()),
+                "title": title, "names": list(self.share), "records": list(records),
+                "fields": None if fields is None else list(fields)}
         arrays = {"times": times, **{f"record{i}": v for i, v in enumerate(records.values())},
                   **{f"field_{k}": v for k, v in (fields or {}).items()}}
+        self._request(meta, arrays)
+
+    def send_ensemble(self, orbits: np.ndarray, envelope, entry: dict[str, Any],
+                      out_dir: Path, title: str) -> None:
+        """The worker draws an ensemble's ``ENSEMBLE_FIGURE`` into ``out_dir``
+        (``figures_predictability.ensemble`` of the times in orbits, the ``Envelope`` and the
+        summary's ``entry``) while the caller goes on."""
+        shown = {k: entry[k] for k in ("angles", "fraction", "finished", "seed")}
+        meta = {"kind": "ensemble", "out_dir": str(Path(out_dir).resolve()), "title": title,
+                "entry": json.loads(json.dumps(shown, default=_plain))}
+        self._request(meta, {"orbits": orbits, "minimum": envelope.minimum,
+                             "median": envelope.median, "maximum": envelope.maximum,
+                             "std": envelope.std})
+
+    def _request(self, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
+        if self.failed:                 # it could not draw before: the caller draws
+            return
         stream = io.BytesIO()
         np.savez(stream, meta=np.array(json.dumps(meta)), **arrays)
         try:
+            self.process.stdin.write(len(stream.getbuffer()).to_bytes(8, "little"))
             self.process.stdin.write(stream.getbuffer())
-            self.process.stdin.close()
-            self.sent = True
+            self.process.stdin.flush()
+            self.sent, self.pending = self.sent + 1, self.pending + 1
         except OSError:                 # the worker is gone: the caller draws
-            pass
+            self.failed = True
 
     def drawn(self) -> bool:
-        """Wait for the worker; whether it drew every figure it was sent."""
-        self.close()
-        return self.sent and self.process.returncode == 0
+        """Wait for the figures of the requests sent (at most ``WAIT_S``, then the worker is
+        stopped); whether the worker drew every one of them."""
+        deadline = time.monotonic() + WAIT_S
+        while self.pending and not self.failed:
+            answers = self.process.stdout.fileno()
+            ready, _, _ = select.select([answers], [], [], max(0.0, deadline - time.monotonic()))
+            said = os.read(answers, 1) if ready else None
+            if said == DRAWN:
+                self.pending -= 1
+                continue
+            self.failed = True
+            if said != b"":             # timed out, or not our answer: stopped; else it ended
+                self.process.terminate()
+            self.process.wait()
+        return bool(self.sent) and not self.failed
 
     def close(self) -> None:
         """The worker ended: at once when it was sent nothing, otherwise when it has drawn
-        (stopped after ``WAIT_S``)."""
-        if self.process.returncode is not None:
-            return
-        if not self.sent:
-            self.process.terminate()
-        try:
+        what it was sent (``drawn``) and read the end of its input."""
+        if self.process.returncode is None:
+            if not self.sent:
+                self.process.terminate()
+            else:
+                self.drawn()
+            try:
+                self.process.stdin.close()
+            except OSError:
+                pass
+            try:
+                self.process.wait(WAIT_S)
+            except subprocess.TimeoutExpired:
+                self.process.terminate()
+                self.process.wait()
+        with contextlib.suppress(OSError):
             self.process.stdin.close()
-        except OSError:
-            pass
-        try:
-            self.process.wait(WAIT_S)
-        except subprocess.TimeoutExpired:
-            self.process.terminate()
-            self.process.wait()
+        self.process.stdout.close()
 
     def __enter__(self) -> FigureWorker:
         return self
@@ -115,26 +159,51 @@ def started(shares) -> Iterator[list[FigureWorker]]:
 
 
 def _serve() -> int:
-    """The worker: import matplotlib now, while the run steps, then draw the one request
-    read from standard input; exit status 0 when it drew (or was sent nothing), 1 otherwise."""
+    """The worker: import matplotlib now, while the run steps, then draw each request read from
+    standard input and say so on standard output (``DRAWN``); exit status 0 at the end of the
+    input, 1 at a request it could not draw (the caller draws it)."""
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))     # a .part file is removed
     from orchestrator.results import figures_dynamics  # noqa: F401  (matplotlib, now)
 
-    data = sys.stdin.buffer.read()
-    if not data:
-        return 0
-    try:
-        with np.load(io.BytesIO(data), allow_pickle=False) as npz:
-            meta = json.loads(str(npz["meta"]))
-            records = {name: npz[f"record{i}"] for i, name in enumerate(meta["records"])}
-            fields = (None if meta["fields"] is None
-                      else {k: npz[f"field_{k}"] for k in meta["fields"]})
-            simulation_figures.draw(npz["times"], records, fields, Path(meta["out_dir"]),
-                                    meta["title"], [_figure(n) for n in meta["names"]])
-    except Exception:                 # the caller draws in its process and sees the error
-        return 1
+    said = os.fdopen(os.dup(1), "wb", buffering=0)    # standard output: only our bytes on it
+    os.dup2(os.open(os.devnull, os.O_WRONLY), 1)
+    while (header := sys.stdin.buffer.read(8)):
+        size = int.from_bytes(header, "little")
+        data = sys.stdin.buffer.read(size) if len(header) == 8 and size <= MAX_REQUEST else b""
+        if not data or len(data) != size:
+            return 1
+        try:
+            _draw(data)
+        except Exception:             # the caller draws in its process and sees the error
+            return 1
+        said.write(DRAWN)
     gc.freeze()              # the exit skips a last collection of matplotlib's objects
     return 0
+
+
+def _draw(data: bytes) -> None:
+    """The figures of one request (``FigureWorker.send``, ``send_ensemble``)."""
+    with np.load(io.BytesIO(data), allow_pickle=False) as npz:
+        meta = json.loads(str(npz["meta"]))
+        out_dir = Path(meta["out_dir"])
+        if meta["kind"] == "ensemble":
+            from orchestrator.results import figures_predictability
+            from orchestrator.results.predictability import Envelope
+
+            envelope = Envelope(npz["minimum"], npz["median"], npz["maximum"], npz["std"])
+            figures_predictability.ensemble(npz["orbits"], envelope, meta["entry"],
+                                            out_dir / ENSEMBLE_FIGURE, meta["title"])
+            return
+        records = {name: npz[f"record{i}"] for i, name in enumerate(meta["records"])}
+        fields = (None if meta["fields"] is None
+                  else {k: npz[f"field_{k}"] for k in meta["fields"]})
+        simulation_figures.draw(npz["times"], records, fields, out_dir, meta["title"],
+                                [_figure(n) for n in meta["names"]])
+
+
+def _plain(value: Any) -> Any:
+    """numpy scalars as plain Python for JSON."""
+    return value.item() if isinstance(value, np.generic) else value
 
 
 def _figure(name: str) -> str:

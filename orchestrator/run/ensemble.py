@@ -25,7 +25,7 @@ from orchestrator.safety import atomic, interrupts
 from orchestrator.scenario.file import Scenario
 from orchestrator.scenario.members import member_values
 
-HISTORIES, FIGURE = "ensemble.npz", "predictability.png"
+HISTORIES, FIGURE = "ensemble.npz", figure_worker.ENSEMBLE_FIGURE
 FILES = (HISTORIES, FIGURE)
 
 
@@ -60,7 +60,8 @@ def run_ensemble(plan: RunPlan, out_dir: Path, out: dict[str, Any],
                  shares: tuple[tuple[str, ...], ...] = ()) -> None:
     """Member 0 as a simulation runs (its summary in ``out["simulate"]``, its files, its
     figures drawn by workers of ``shares``: ``results.figure_worker``), the other members
-    beside it, then ``out["ensemble"]`` and the ensemble's files."""
+    beside it — member 0's files are written while they step —, then ``out["ensemble"]`` and
+    the ensemble's files."""
     scenario = plan.scenario
     members = nudges(scenario)
     args = [(str(scenario.path), scenario.values | m) for m in members[1:]]
@@ -73,14 +74,20 @@ def run_ensemble(plan: RunPlan, out_dir: Path, out: dict[str, Any],
             contextlib.nullcontext(engine) as on:
         batch = on.start(member, args)
         first = plan.simulate(label=f"{plan.name} (member 0 of {len(members)})")
-        if first.result.complete or first.result.error is not None:
+        interrupted = False
+        try:        # member 0's files and figures while the others still step
+            with interrupts.shielded():
+                simulation_files.write(first, out_dir, plan.title, workers)
+        except KeyboardInterrupt:
+            interrupted = True
+        if interrupted or not (first.result.complete or first.result.error is not None):
+            outcomes = batch.cancel()           # Ctrl-C stopped member 0: stop the others
+        else:
             progress = PointsProgress(f"{plan.name} members", len(args), unit="members")
             try:
                 outcomes = batch.collect(progress)
             finally:
                 progress.close()
-        else:                                   # Ctrl-C stopped member 0: stop the others
-            outcomes = batch.cancel()
         out["simulate"] = simulation_summary(first)
         if first.result.error:
             out["error"] = slave_failure(first.result.error)
@@ -95,8 +102,9 @@ def run_ensemble(plan: RunPlan, out_dir: Path, out: dict[str, Any],
         if broken and "error" not in out:   # a failure, not a stop: the run failed (exit 1)
             out["error"] = f"ensemble member {broken[0]['member']}: {broken[0]['error']}"
         with interrupts.shielded():
-            simulation_files.write(first, out_dir, plan.title, workers)
-            write(out["ensemble"], kept, out_dir, plan.title)
+            write(out["ensemble"], kept, out_dir, plan.title, workers[:1])
+        if interrupted:                         # in member 0's files: the stop, now
+            raise KeyboardInterrupt
 
 
 def summary(scenario: Scenario, members: list[dict], outcomes: list, kept: list
@@ -155,21 +163,27 @@ def analyse(series: tuple[np.ndarray, np.ndarray], period: float, fraction: floa
     return out
 
 
-def write(entry: dict[str, Any], kept: list, out_dir: Path, title: str) -> None:
+def write(entry: dict[str, Any], kept: list, out_dir: Path, title: str,
+          workers: list[figure_worker.FigureWorker] = ()) -> None:
     """ensemble.npz — ``time_s`` (n,) [s], ``member`` (m,) the indices of the members kept,
     ``euler_angles_rad`` (m, n, 3), the envelope ``minimum_rad``, ``median_rad``,
     ``maximum_rad``, ``std_rad`` and the ``spread_rad`` (n, 3), roll, pitch, yaw — and the
-    figure, when two members or more finished."""
+    figure, when two members or more finished: drawn by the first of ``workers`` that can
+    (matplotlib imported there already), else here."""
     if entry["angles"] is None:
         return
-    from orchestrator.results import figures_predictability     # matplotlib: only to draw
-
     index = [i for i, h in enumerate(kept) if h is not None]
     times, members = aligned([kept[i] for i in index])
     env = predictability.envelope(members)
     arrays = {"time_s": times, "member": np.array(index), "euler_angles_rad": members,
               "minimum_rad": env.minimum, "median_rad": env.median,
               "maximum_rad": env.maximum, "std_rad": env.std, "spread_rad": env.spread}
+    orbits = times / entry["orbit_s"]
+    for worker in workers:
+        worker.send_ensemble(orbits, env, entry, out_dir, title)
     atomic.write_with(out_dir / HISTORIES, lambda f: np.savez_compressed(f, **arrays))
-    figures_predictability.ensemble(times / entry["orbit_s"], env, entry, out_dir / FIGURE,
-                                    title)
+    if any(worker.drawn() for worker in workers):
+        return
+    from orchestrator.results import figures_predictability     # matplotlib: only to draw
+
+    figures_predictability.ensemble(orbits, env, entry, out_dir / FIGURE, title)

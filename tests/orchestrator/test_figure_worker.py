@@ -11,6 +11,7 @@ from orchestrator.master.execution import RunResult
 from orchestrator.master.settings import RunSettings
 from orchestrator.results import figure_worker, simulation_figures, simulation_files
 from orchestrator.results.figure_worker import FigureWorker
+from orchestrator.results.histories import History
 from orchestrator.results.records import Simulation
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -73,7 +74,9 @@ def test_a_figure_that_fails_in_a_worker_is_drawn_here_and_raises_as_before(tmp_
         with pytest.raises(ValueError, match="shape"):
             simulation_files.write(_simulation(w_shape=(STEPS // 10, 3, 4)), tmp_path, "",
                                    workers)
-        assert [w.process.returncode for w in workers] == [1, 0]
+        # the worker that failed has ended; the other waits for more until it is let go
+        assert [w.process.returncode for w in workers] == [1, None]
+    assert [w.process.returncode for w in workers] == [1, 0]
     assert drawn_here == ["deformation_history.png"]
     assert "euler_angles.png" in _figures(tmp_path) and (tmp_path / "timeseries.csv").is_file()
 
@@ -108,3 +111,66 @@ def test_the_worker_reads_no_pickle_and_draws_only_its_figures(tmp_path, records
     assert not worker.drawn() and worker.process.returncode == 1
     assert not list(tmp_path.iterdir())
     assert figure_worker.WAIT_S >= 60          # a loaded machine's drawing is not cut short
+
+
+def _ensemble_entry() -> tuple[np.ndarray, dict, np.ndarray]:
+    """Two members' Euler angles over 200 points and the summary entry the figure reads."""
+    times = np.arange(STEPS) * 5.0
+    members = np.stack([np.sin(times[:, None] * 1e-3 * np.arange(1, 4)) * (1.0 + e)
+                        for e in (0.0, 1e-3)])
+    angle = {"amplitude_rad": 1.0, "threshold_rad": 0.1, "exponent_per_orbit": np.float64(2.4),
+             "exponent_error_per_orbit": 0.2, "window_orbits": [0.1, 0.5],
+             "horizon_orbits": 0.8, "horizon_s": 800.0}
+    entry = {"angles": dict.fromkeys(("roll", "pitch", "yaw"), angle), "fraction": 0.1,
+             "finished": 2, "seed": 1, "orbit_s": 1000.0}
+    return times, entry, members
+
+
+def test_a_worker_draws_the_ensembles_figure_after_the_runs(tmp_path, monkeypatch):
+    """Member 0's figures, then the ensemble's from the same worker (its matplotlib imported
+    already): predictability.png is drawn there, none of it here, and the worker exits 0
+    once let go."""
+    from orchestrator.results import figures_predictability
+    from orchestrator.run import ensemble
+
+    def not_here(*args):
+        raise AssertionError("the ensemble's figure drawn in the run's process")
+    monkeypatch.setattr(figures_predictability, "ensemble", not_here)
+    times, entry, members = _ensemble_entry()
+    kept = [History(times, m) for m in members]
+    with figure_worker.started(simulation_figures.shares(2, 1.5)) as workers:
+        simulation_files.write(_simulation(), tmp_path, "synthetic", workers)
+        ensemble.write(entry, kept, tmp_path, "synthetic", workers[:1])
+        assert workers[0].sent == 2 and workers[0].process.returncode is None
+    assert workers[0].process.returncode == 0
+    assert _figures(tmp_path) == sorted(DRAWN + ["predictability.png"])
+    assert (tmp_path / "predictability.png").read_bytes().startswith(PNG)
+    with np.load(tmp_path / "ensemble.npz", allow_pickle=False) as z:
+        assert z["euler_angles_rad"].shape == (2, STEPS, 3)
+
+
+def test_an_ensemble_figure_the_worker_cannot_draw_is_drawn_here(tmp_path):
+    """An entry whose angles the figure cannot read: the worker exits 1 and the run draws it,
+    raising the figure's own error as it would without a worker."""
+    from orchestrator.run import ensemble
+
+    times, entry, members = _ensemble_entry()
+    entry["angles"] = {"roll": entry["angles"]["roll"]}         # no pitch nor yaw
+    kept = [History(times, m) for m in members]
+    worker = FigureWorker.start(("euler_angles.png",))
+    with worker, pytest.raises(KeyError, match="pitch"):
+        ensemble.write(entry, kept, tmp_path, "", [worker])
+    assert worker.process.returncode == 1 and not worker.drawn()
+
+
+@pytest.mark.parametrize("request_bytes", [
+    (2 ** 40).to_bytes(8, "little"),                     # longer than any request may be
+    (100).to_bytes(8, "little") + b"short",              # the input ends inside a request
+    b"\x05\x00"])                                        # the input ends inside a length
+def test_a_request_that_is_not_whole_is_refused(tmp_path, request_bytes):
+    worker = FigureWorker.start(("euler_angles.png",))
+    worker.process.stdin.write(request_bytes)
+    worker.process.stdin.close()
+    assert worker.process.wait(60) == 1
+    worker.close()
+    assert not list(tmp_path.iterdir())

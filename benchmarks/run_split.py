@@ -2,7 +2,8 @@
 imports before the run, the set-up (scenario read, FMUs loaded and instantiated), the stepping
 (`RunPlan.simulate`: the master or the monolithic solve, with the numba kernels loaded at their
 first call), the files (timeseries.csv, fields.npz), the figures (the wait for the figure
-worker, or the drawing here), and the rest (summary.json, the slaves released, the exit).
+workers — an ensemble's figure too —, or the drawing here), and the rest (an ensemble's wait
+for its other members, summary.json, the slaves released, the exit).
 The phases are read from the system-wide monotonic clock, here and in the parent (a launcher,
 e.g. bench_dynamics.py, passes its launch time), and add up to the whole.
 
@@ -23,16 +24,24 @@ PHASES = ("start", "imports", "set_up", "stepping", "files", "figures", "rest")
 
 def _timed(owner, name: str, into: dict, key: str) -> None:
     """``owner.name`` replaced by itself timed: its wall time [s] added to ``into[key]``, its
-    CPU time [s] (this process's) to ``into[key + "_cpu"]``."""
+    CPU time [s] (this process's) to ``into[key + "_cpu"]``, and both also under
+    ``key + "_in_written"`` when it runs inside the files' writing (``simulation_files.write``
+    waits there for the figures of member 0; an ensemble's figure is waited for after it)."""
     original = getattr(owner, name)
 
     def timed(*args, **kwargs):
         started, cpu = time.perf_counter(), time.process_time()
+        inside = into.get("writing", False) and key != "written"
+        into["writing"] = into.get("writing", False) or key == "written"
         try:
             return original(*args, **kwargs)
         finally:
-            into[key] = into.get(key, 0.0) + time.perf_counter() - started
-            into[key + "_cpu"] = into.get(key + "_cpu", 0.0) + time.process_time() - cpu
+            if key == "written":
+                into["writing"] = False
+            wall, used = time.perf_counter() - started, time.process_time() - cpu
+            for k in (key, key + "_in_written") if inside else (key,):
+                into[k] = into.get(k, 0.0) + wall
+                into[k + "_cpu"] = into.get(k + "_cpu", 0.0) + used
     setattr(owner, name, timed)
 
 
@@ -64,8 +73,10 @@ def main(argv: list[str]) -> dict:
     for phase, key in zip(PHASES[2:6], ("set_up", "stepping", "written", "figures")):
         split[phase] = spans.get(key, 0.0)
         split["cpu"][phase] = spans.get(key + "_cpu", 0.0)
-    for times, end in ((split, ended - imported), (split["cpu"], ended_cpu - imported_cpu)):
-        times["files"] -= times["figures"]
+    for times, end, within in ((split, ended - imported, "figures_in_written"),
+                               (split["cpu"], ended_cpu - imported_cpu,
+                                "figures_in_written_cpu")):
+        times["files"] -= spans.get(within, 0.0)
         times["rest"] = end - sum(times[k] for k in PHASES[2:6])
     usage = resource.getrusage(resource.RUSAGE_SELF)
     return {**split, "status": status, "self_cpu": usage.ru_utime + usage.ru_stime,

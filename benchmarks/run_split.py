@@ -2,8 +2,9 @@
 imports before the run, the set-up (scenario read, FMUs loaded and instantiated), the stepping
 (`RunPlan.simulate`: the master or the monolithic solve, with the numba kernels loaded at their
 first call), the files (timeseries.csv, fields.npz), the figures (the wait for the figure
-workers — an ensemble's figure too —, or the drawing here), and the rest (an ensemble's wait
-for its other members, summary.json, the slaves released, the exit).
+workers, an ensemble's figure too, or the drawing of a run's figures here: an ensemble's figure
+drawn here counts in the rest), and the rest (an ensemble's wait for its other members,
+summary.json, the slaves released, the exit).
 The phases are read from the system-wide monotonic clock, here and in the parent (a launcher,
 e.g. bench_dynamics.py, passes its launch time), and add up to the whole.
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from orchestrator.results import simulation_figures
+from orchestrator.results import figure_worker, simulation_figures
 from orchestrator.results.figure_worker import FigureWorker
 from orchestrator.results.records import Simulation
 from orchestrator.safety import atomic
@@ -22,18 +22,18 @@ FILES = ("timeseries.csv", "fields.npz", "euler_angles.png", "slack.png", "sun.p
 def write(sim: Simulation, out_dir: Path, title: str = "",
           workers: list[FigureWorker] = ()) -> None:
     """timeseries.csv (time, then the true anomaly when there is one, then every record by
-    name), fields.npz and the figures the records allow — drawn by ``workers``, each its
-    share, while the tables are written, and here those no worker drew. A run that stopped
-    before its first point (a slave that failed to initialise) has only the header of
-    timeseries.csv."""
+    name), fields.npz and the figures the records allow — drawn by ``workers`` (those of
+    ``out_dir``), each its share, while the tables are written, and here those no worker
+    drew. A run that stopped before its first point (a slave that failed to initialise) has
+    only the header of timeseries.csv."""
     records = {k: v for k, v in sim.records.items() if v.dtype.kind in "fiub"}
     anomaly_key = simulation_figures.anomaly_key(records)
     names = ([anomaly_key] if anomaly_key else []) + sorted(k for k in records
                                                             if k != anomaly_key)
     figures = anomaly_key is not None and len(sim.times) > 0
-    workers = list(workers) if figures else []
+    workers = figure_worker.of_folder(workers, out_dir) if figures else []
     for worker in workers:
-        worker.send(sim.times, records, sim.fields, out_dir, title)
+        worker.send(sim.times, records, sim.fields, title)
     try:
         with atomic.replacing(out_dir / "timeseries.csv") as f:
             csv.writer(f).writerow(["time_s"] + names)

@@ -22,6 +22,7 @@ from orchestrator.results import figure_worker, histories, predictability, simul
 from orchestrator.results.records import AXES, simulation_summary, slave_failure
 from orchestrator.run.plan import RunPlan, from_scenario
 from orchestrator.safety import atomic, interrupts
+from orchestrator.safety.interrupts import ctrl_c
 from orchestrator.scenario.file import Scenario
 from orchestrator.scenario.members import member_values
 
@@ -69,42 +70,45 @@ def run_ensemble(plan: RunPlan, out_dir: Path, out: dict[str, Any],
     # without an engine, a cluster of its own with no more workers than the members beside
     # member 0 (a twin: one, a worker process fewer to start and load the FMUs in)
     own = min(cluster.LOCAL_WORKERS, max(1, len(args)))
-    with figure_worker.started(shares) as workers, \
+    with figure_worker.started(shares, out_dir) as workers, \
             cluster.DaskEngine(workers=own) if engine is None else \
             contextlib.nullcontext(engine) as on:
         batch = on.start(member, args)
         first = plan.simulate(label=f"{plan.name} (member 0 of {len(members)})")
-        interrupted = False
+        out["simulate"] = simulation_summary(first)     # recorded before its files
+        if first.result.error:
+            out["error"] = slave_failure(first.result.error)
+        outcomes, stop = None, None
         try:        # member 0's files and figures while the others still step
             with interrupts.shielded():
+                if not (first.result.complete or first.result.error is not None):
+                    outcomes = batch.cancel()   # Ctrl-C stopped member 0: the others now
                 simulation_files.write(first, out_dir, plan.title, workers)
-        except KeyboardInterrupt:
-            interrupted = True
-        if interrupted or not (first.result.complete or first.result.error is not None):
-            outcomes = batch.cancel()           # Ctrl-C stopped member 0: stop the others
-        else:
+        except BaseException as exc:    # Ctrl-C or SIGTERM (the others stopped), a full disk
+            stop = exc
+        if outcomes is None and (stop is None or not ctrl_c(stop)):
             progress = PointsProgress(f"{plan.name} members", len(args), unit="members")
             try:
                 outcomes = batch.collect(progress)
             finally:
                 progress.close()
-        out["simulate"] = simulation_summary(first)
-        if first.result.error:
-            out["error"] = slave_failure(first.result.error)
-        kept = [histories.from_records(first.times, first.records)
-                if first.result.complete else None]
-        kept += [result["history"] if result and result.get("complete") else None
-                 for result, _ in outcomes]
-        walls = [first.result.wall_time_s] + [
-            (result or {}).get("simulate", {}).get("wall_time_s") for result, _ in outcomes]
-        out["ensemble"] = summary(scenario, members, outcomes, kept) | {"wall_time_s": walls}
-        broken = [f for f in out["ensemble"]["failed"] if f["error"] not in _STOPPED]
-        if broken and "error" not in out:   # a failure, not a stop: the run failed (exit 1)
-            out["error"] = f"ensemble member {broken[0]['member']}: {broken[0]['error']}"
-        with interrupts.shielded():
-            write(out["ensemble"], kept, out_dir, plan.title, workers[:1])
-        if interrupted:                         # in member 0's files: the stop, now
-            raise KeyboardInterrupt
+        with interrupts.shielded():     # a second Ctrl-C: once the ensemble is recorded
+            if outcomes is None:        # Ctrl-C in member 0's files: the others too
+                outcomes = batch.cancel()
+            kept = [histories.from_records(first.times, first.records)
+                    if first.result.complete else None]
+            kept += [result["history"] if result and result.get("complete") else None
+                     for result, _ in outcomes]
+            walls = [first.result.wall_time_s] + [
+                (result or {}).get("simulate", {}).get("wall_time_s") for result, _ in outcomes]
+            out["ensemble"] = summary(scenario, members, outcomes, kept) | {"wall_time_s": walls}
+            broken = [f for f in out["ensemble"]["failed"] if f["error"] not in _STOPPED]
+            if broken and "error" not in out:   # a failure, not a stop: the run failed (exit 1)
+                out["error"] = f"ensemble member {broken[0]['member']}: {broken[0]['error']}"
+            if stop is None or ctrl_c(stop):    # not after a failed write: the error, now
+                write(out["ensemble"], kept, out_dir, plan.title, workers)
+        if stop is not None:
+            raise stop
 
 
 def summary(scenario: Scenario, members: list[dict], outcomes: list, kept: list
@@ -168,8 +172,8 @@ def write(entry: dict[str, Any], kept: list, out_dir: Path, title: str,
     """ensemble.npz — ``time_s`` (n,) [s], ``member`` (m,) the indices of the members kept,
     ``euler_angles_rad`` (m, n, 3), the envelope ``minimum_rad``, ``median_rad``,
     ``maximum_rad``, ``std_rad`` and the ``spread_rad`` (n, 3), roll, pitch, yaw — and the
-    figure, when two members or more finished: drawn by the first of ``workers`` that can
-    (matplotlib imported there already), else here."""
+    figure, when two members or more finished: drawn by the first of ``workers`` that has
+    not failed (matplotlib imported there already), else here."""
     if entry["angles"] is None:
         return
     index = [i for i, h in enumerate(kept) if h is not None]
@@ -179,10 +183,11 @@ def write(entry: dict[str, Any], kept: list, out_dir: Path, title: str,
               "minimum_rad": env.minimum, "median_rad": env.median,
               "maximum_rad": env.maximum, "std_rad": env.std, "spread_rad": env.spread}
     orbits = times / entry["orbit_s"]
-    for worker in workers:
-        worker.send_ensemble(orbits, env, entry, out_dir, title)
+    drawer = next(iter(figure_worker.of_folder(workers, out_dir)), None)
+    if drawer is not None:
+        drawer.send_ensemble(orbits, env, entry, title)
     atomic.write_with(out_dir / HISTORIES, lambda f: np.savez_compressed(f, **arrays))
-    if any(worker.drawn() for worker in workers):
+    if drawer is not None and drawer.drawn():
         return
     from orchestrator.results import figures_predictability     # matplotlib: only to draw
 

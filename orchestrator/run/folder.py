@@ -140,7 +140,7 @@ def _run_simulation(plan: RunPlan, out_dir: Path, out: dict[str, Any],
     if plan.parallel:                    # an ensemble (run.ensemble)
         ensemble.run_ensemble(plan, out_dir, out, shares)
         return
-    with figure_worker.started(shares) as workers:
+    with figure_worker.started(shares, out_dir) as workers:
         sim = plan.simulate()
         out["simulate"] = simulation_summary(sim)
         if sim.result.error:

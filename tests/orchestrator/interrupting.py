@@ -25,4 +25,5 @@ def interrupted(argv: list[str], ready: Callable[[str], bool], pause: float | No
         time.sleep(pause)
         os.killpg(process.pid, signal.SIGINT)
     status = process.wait(timeout=wait)
-    return status, seen + process.stderr.read()
+    with process.stderr:
+        return status, seen + process.stderr.read()

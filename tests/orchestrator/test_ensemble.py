@@ -193,3 +193,64 @@ def test_a_member_that_fails_is_the_runs_failure_not_a_stop(tmp_path, monkeypatc
     assert summary["complete"] is False and "interrupted" not in capsys.readouterr().err
     assert summary["error"].startswith("ensemble member 1:") and "broke" in summary["error"]
     assert summary["simulate"]["complete"] is True and (out / "timeseries.csv").is_file()
+
+
+def test_member_zeros_files_that_fail_keep_the_summary(tmp_path, monkeypatch):
+    """Member 0's files are written while the other members step; a full disk there is the
+    run's error (exit 1), with member 0's summary and the whole ensemble still recorded."""
+    import errno
+
+    from orchestrator.run import ensemble
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+    monkeypatch.setattr(ensemble.simulation_files, "write", full)
+    with growth_toy() as toy:
+        out = tmp_path / "toy"
+        assert main(["run", str(toy), "--out", str(out), "--scheduler", "none"]) == 1
+    summary = json.loads((out / "summary.json").read_text())
+    assert "No space left on device" in summary["error"]
+    assert summary["simulate"]["complete"] is True
+    e = summary["ensemble"]
+    assert e["failed"] == [] and e["finished"] == e["members"] and e["angles"] is not None
+
+
+_CTRL_C_IN_FILES = """
+import os, signal, sys
+sys.path[:0] = [{tests!r}]
+from growth_toy import growth_toy
+from orchestrator.cli import main
+from orchestrator.run import ensemble
+
+write, summary = ensemble.simulation_files.write, ensemble.summary
+
+def ctrl_c_then(function):
+    def call(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGINT)
+        return function(*args, **kwargs)
+    return call
+ensemble.simulation_files.write = ctrl_c_then(write)     # Ctrl-C in member 0's files
+ensemble.summary = ctrl_c_then(summary)                  # and again: "stopping..." was said
+with growth_toy() as toy:
+    sys.exit(main(["run", str(toy), "--out", {out!r}, "--scheduler", "none"]))
+"""
+
+
+def test_ctrl_c_twice_in_member_zeros_files_keeps_what_it_computed(tmp_path):
+    """Ctrl-C while member 0's files are written stops the others; a second one while the
+    ensemble is summed up waits for it: exit 130, no traceback, member 0's files and the
+    summary's simulate and ensemble kept."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "toy"
+    script = _CTRL_C_IN_FILES.format(tests=str(Path(__file__).parent), out=str(out))
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 130, done.stderr
+    assert "Traceback" not in done.stderr, done.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["simulate"]["complete"] is True and (out / "timeseries.csv").is_file()
+    e = summary["ensemble"]
+    assert e["complete"] is False and e["finished"] == 1
+    assert {f["error"] for f in e["failed"]} == {"interrupted (Ctrl-C) before it finished"}

@@ -49,7 +49,7 @@ def test_the_workers_draw_the_figures_while_the_tables_are_written(tmp_path, mon
     def not_here(times, records, fields, out_dir, title, names):
         raise AssertionError(f"{names} drawn in the run's process")
     monkeypatch.setattr(simulation_figures, "draw", not_here)   # the parent's only
-    with figure_worker.started(simulation_figures.shares(cpus, load)) as workers:
+    with figure_worker.started(simulation_figures.shares(cpus, load), tmp_path) as workers:
         assert len(workers) == count
         assert sorted(n for w in workers for n in w.share) == sorted(simulation_figures.FIGURES)
         simulation_files.write(_simulation(), tmp_path, "synthetic", workers)
@@ -68,7 +68,7 @@ def test_a_figure_that_fails_in_a_worker_is_drawn_here_and_raises_as_before(tmp_
     def here(times, records, fields, out_dir, title, names):
         drawn_here.extend(names)
         draw(times, records, fields, out_dir, title, names)
-    with figure_worker.started(simulation_figures.shares(8)) as workers, \
+    with figure_worker.started(simulation_figures.shares(8), tmp_path) as workers, \
             pytest.MonkeyPatch.context() as patch:
         patch.setattr(simulation_figures, "draw", here)
         with pytest.raises(ValueError, match="shape"):
@@ -83,7 +83,7 @@ def test_a_figure_that_fails_in_a_worker_is_drawn_here_and_raises_as_before(tmp_
 
 def test_workers_that_cannot_start_leave_the_drawing_here(monkeypatch, tmp_path):
     monkeypatch.setattr(sys, "executable", str(tmp_path / "no-python"))
-    with figure_worker.started(simulation_figures.shares(8)) as workers:
+    with figure_worker.started(simulation_figures.shares(8), tmp_path) as workers:
         assert workers == []
         simulation_files.write(_simulation(), tmp_path, "synthetic", workers)
     assert _figures(tmp_path) == DRAWN
@@ -93,7 +93,7 @@ def test_an_idle_worker_ends_at_once_and_the_terminal_does_not_reach_it(tmp_path
     """Sent nothing (a run on no orbit), it is ended when let go; it runs in its own
     session, so the terminal's Ctrl-C stops the run, never the drawing of what it
     computed."""
-    worker = FigureWorker.start(("euler_angles.png",))
+    worker = FigureWorker.start(("euler_angles.png",), tmp_path)
     assert os.getsid(worker.process.pid) != os.getsid(0)
     worker.close()
     assert worker.process.returncode is not None and not worker.drawn()
@@ -106,9 +106,9 @@ def test_an_idle_worker_ends_at_once_and_the_terminal_does_not_reach_it(tmp_path
 def test_the_worker_reads_no_pickle_and_draws_only_its_figures(tmp_path, records, names):
     """An object array in the request (pickled by numpy) is refused — nothing read runs
     code — and so is a name that is not one of the figures."""
-    worker = FigureWorker.start(names)
-    worker.send(np.arange(3.0), records, None, tmp_path / "out", "")
-    assert not worker.drawn() and worker.process.returncode == 1
+    with FigureWorker.start(names, tmp_path / "out") as worker:
+        worker.send(np.arange(3.0), records, None, "")
+        assert not worker.drawn() and worker.process.returncode == 1
     assert not list(tmp_path.iterdir())
     assert figure_worker.WAIT_S >= 60          # a loaded machine's drawing is not cut short
 
@@ -138,7 +138,7 @@ def test_a_worker_draws_the_ensembles_figure_after_the_runs(tmp_path, monkeypatc
     monkeypatch.setattr(figures_predictability, "ensemble", not_here)
     times, entry, members = _ensemble_entry()
     kept = [History(times, m) for m in members]
-    with figure_worker.started(simulation_figures.shares(2, 1.5)) as workers:
+    with figure_worker.started(simulation_figures.shares(2, 1.5), tmp_path) as workers:
         simulation_files.write(_simulation(), tmp_path, "synthetic", workers)
         ensemble.write(entry, kept, tmp_path, "synthetic", workers[:1])
         assert workers[0].sent == 2 and workers[0].process.returncode is None
@@ -157,7 +157,7 @@ def test_an_ensemble_figure_the_worker_cannot_draw_is_drawn_here(tmp_path):
     times, entry, members = _ensemble_entry()
     entry["angles"] = {"roll": entry["angles"]["roll"]}         # no pitch nor yaw
     kept = [History(times, m) for m in members]
-    worker = FigureWorker.start(("euler_angles.png",))
+    worker = FigureWorker.start(("euler_angles.png",), tmp_path)
     with worker, pytest.raises(KeyError, match="pitch"):
         ensemble.write(entry, kept, tmp_path, "", [worker])
     assert worker.process.returncode == 1 and not worker.drawn()
@@ -168,9 +168,36 @@ def test_an_ensemble_figure_the_worker_cannot_draw_is_drawn_here(tmp_path):
     (100).to_bytes(8, "little") + b"short",              # the input ends inside a request
     b"\x05\x00"])                                        # the input ends inside a length
 def test_a_request_that_is_not_whole_is_refused(tmp_path, request_bytes):
-    worker = FigureWorker.start(("euler_angles.png",))
-    worker.process.stdin.write(request_bytes)
+    with FigureWorker.start(("euler_angles.png",), tmp_path) as worker:
+        worker.process.stdin.write(request_bytes)
+        worker.process.stdin.close()
+        assert worker.process.wait(60) == 1
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_worker_draws_only_into_its_own_folder(tmp_path):
+    """The folder is the worker's from its start, not the request's: a run writing elsewhere
+    draws there itself, and a request of an unknown kind is refused."""
+    mine, other = tmp_path / "mine", tmp_path / "other"
+    mine.mkdir(), other.mkdir()
+    with figure_worker.started(simulation_figures.shares(8), mine) as workers:
+        assert figure_worker.of_folder(workers, other) == []
+        simulation_files.write(_simulation(), other, "synthetic", workers)
+        assert all(w.sent == 0 for w in workers)
+        workers[0]._request({"kind": "anything", "title": ""}, {})
+        assert not workers[0].drawn() and workers[0].process.returncode == 1
+    assert _figures(other) == DRAWN and not list(mine.iterdir())
+
+
+def test_a_worker_whose_parent_is_gone_exits_without_a_traceback(tmp_path, capfd):
+    """It drew, and nobody reads its answer any more: exit 1, nothing on its stderr (the
+    terminal it shares with the run)."""
+    worker = FigureWorker.start(("euler_angles.png",), tmp_path)
+    worker.process.stdout.close()            # the parent's end of the answers: gone
+    records = {"Environment.true_anomaly": np.arange(3.0),
+               **{f"Attitude.{a}": np.zeros(3) for a in ("roll", "pitch", "yaw")}}
+    worker.send(np.arange(3.0) * 5.0, records, None, "")
     worker.process.stdin.close()
     assert worker.process.wait(60) == 1
-    worker.close()
-    assert not list(tmp_path.iterdir())
+    assert (tmp_path / "euler_angles.png").is_file()
+    assert "Traceback" not in capfd.readouterr().err

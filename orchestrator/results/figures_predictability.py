@@ -19,7 +19,11 @@ def ensemble(orbits: np.ndarray, env: Envelope, entry: dict[str, Any], path: Pat
              title: str) -> None:
     """``orbits`` (n,) the times in orbits, ``env`` the envelope [rad] (n, 3), ``entry`` the
     summary's ``ensemble`` (its ``angles``: threshold, window, horizon, exponent)."""
-    fig = Figure(figsize=(10, 8), layout="constrained")
+    fig = Figure(figsize=(10, 8))
+    # fixed margins: the constrained layout took half of the figure's 1.0 s (its log axes'
+    # ticks measured twice), and an ensemble's run waits for this figure last
+    fig.subplots_adjust(left=0.09, right=0.985, bottom=0.065, top=0.905, hspace=0.3,
+                        wspace=0.22)
     axes = fig.subplots(3, 2, sharex=True)
     for k, ((name, colour, _), (left, right)) in enumerate(zip(ANGLES, axes)):
         a = entry["angles"][name]
@@ -47,7 +51,7 @@ def ensemble(orbits: np.ndarray, env: Envelope, entry: dict[str, Any], path: Pat
         ax.set_xlabel("orbits")
     fig.suptitle(f"{title}\n{entry['finished']} members (seed {entry['seed']}); spread = "
                  "max − min over the members", fontsize=9)
-    save(fig, path)
+    save(fig, path, tight=False)
 
 
 def _growth_label(angle: dict[str, Any]) -> str:

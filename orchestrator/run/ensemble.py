@@ -30,12 +30,15 @@ HISTORIES, FIGURE = "ensemble.npz", figure_worker.ENSEMBLE_FIGURE
 FILES = (HISTORIES, FIGURE)
 
 
-def member(path: str, values: dict[str, Any]) -> dict[str, Any]:
+def member(path: str, values: dict[str, Any], recorded: tuple[str, ...] | None = None
+           ) -> dict[str, Any]:
     """One member's run, a pure function of the scenario file and its values (for a worker):
     {"history": its Euler angles (``histories.History``), "simulate": its summary entry,
-    "complete"} and "error" when a slave failed; Ctrl-C stops it (KeyboardInterrupt)."""
+    "complete"} and "error" when a slave failed; Ctrl-C stops it (KeyboardInterrupt).
+    ``recorded``: only these outputs recorded (``simulation.observers_for``), the summary
+    entry then of them alone."""
     with from_scenario(Scenario(Path(path), values), "simulate") as plan:
-        sim = plan.simulate(progress=False)
+        sim = plan.simulate(progress=False, recorded=recorded)
     if not sim.result.complete and sim.result.error is None:
         raise KeyboardInterrupt
     entry = {"history": histories.from_records(sim.times, sim.records),
@@ -65,7 +68,9 @@ def run_ensemble(plan: RunPlan, out_dir: Path, out: dict[str, Any],
     the ensemble's files."""
     scenario = plan.scenario
     members = nudges(scenario)
-    args = [(str(scenario.path), scenario.values | m) for m in members[1:]]
+    # the others record their Euler angles only, all the ensemble reads of them (a tenth
+    # less of a co-simulated step than recording everything, the same bits)
+    args = [(str(scenario.path), scenario.values | m, AXES) for m in members[1:]]
     engine = cluster.active_engine()
     # without an engine, a cluster of its own with no more workers than the members beside
     # member 0 (a twin: one, a worker process fewer to start and load the FMUs in)

@@ -57,13 +57,15 @@ class RunPlan:
             return self.scenario.values["ensemble.members"] - 1
         return None
 
-    def simulate(self, progress: bool = True, label: str | None = None) -> Simulation:
+    def simulate(self, progress: bool = True, label: str | None = None,
+                 recorded: tuple[str, ...] | None = None) -> Simulation:
         """Run the plan's system once (the slaves are terminated at the end), with a progress
-        bar named ``label`` (default: the plan's name) unless not ``progress``."""
+        bar named ``label`` (default: the plan's name) unless not ``progress``, recording
+        every output or only those ``recorded`` (``simulation.observers_for``)."""
         system, self.system = self.system, None
         return simulation.simulate(system, self.settings,
                                    lambda: simulation.components(self.structure),
-                                   (label or self.name) if progress else None)
+                                   (label or self.name) if progress else None, recorded)
 
     def close(self) -> None:
         """Terminate the slaves not yet run and release the rest, once."""

@@ -146,8 +146,15 @@ def components(structure: SystemStructure) -> dict[str, Any]:
     return {n: e.entry.component(**e.parameters) for n, e in structure.elements.items()}
 
 
-def observers_for(system: System, fields_every: int) -> list[Observer]:
-    """The recorder of every scalar output, the energy and momentum sums, and the fields."""
+def observers_for(system: System, fields_every: int,
+                  recorded: tuple[str, ...] | None = None) -> list[Observer]:
+    """The recorder of every scalar output, the energy and momentum sums, and the fields; with
+    ``recorded``, the recorder of only those outputs of the slaves that have them (an
+    ensemble's other members: their Euler angles)."""
+    if recorded is not None:
+        return [Recorder([f"{name}.{output}" for name, slave in system.slaves.items()
+                          for output in recorded if output in slave.ports()
+                          and slave.ports()[output].causality == "output"])]
     scalars = [f"{name}.{port.name}" for name, slave in system.slaves.items()
                for port in slave.ports().values()
                if port.causality == "output" and not set("[.") & set(port.name)]
@@ -167,13 +174,13 @@ def observers_for(system: System, fields_every: int) -> list[Observer]:
 
 
 def simulate(system: System, settings: RunSettings,
-             components: Callable[[], dict] | None = None, label: str | None = None
-             ) -> Simulation:
+             components: Callable[[], dict] | None = None, label: str | None = None,
+             recorded: tuple[str, ...] | None = None) -> Simulation:
     """Run ``system`` with ``settings``: through its slaves with the master, or — solver
     ``monolithic`` — the components ``components()`` constructs ({name: component}) coupled
-    directly. ``label``: show a progress bar under that name. The slaves are terminated at
-    the end."""
-    observers = observers_for(system, settings.fields_every)
+    directly. ``label``: show a progress bar under that name; ``recorded``: record only these
+    outputs (``observers_for``). The slaves are terminated at the end."""
+    observers = observers_for(system, settings.fields_every, recorded)
     bar = Progress(label, settings.period) if label else None
     on_step = bar.update if bar else None
     try:

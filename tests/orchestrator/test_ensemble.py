@@ -15,6 +15,7 @@ import pytest
 from growth_toy import growth_toy
 from interrupting import interrupted
 from orchestrator.cli import main
+from orchestrator.scenario.file import load
 from orchestrator.scenario.members import draws, member_values
 
 PAPER = Path(__file__).resolve().parents[2] / "scenarios" / "paper"
@@ -181,7 +182,7 @@ def test_a_member_that_fails_is_the_runs_failure_not_a_stop(tmp_path, monkeypatc
     naming the member, the run itself kept."""
     from orchestrator.run import ensemble
 
-    def failing(path, values):
+    def failing(path, values, recorded=None):
         raise RuntimeError("the twin's slave broke")
 
     monkeypatch.setattr(ensemble, "member", failing)
@@ -254,3 +255,21 @@ def test_ctrl_c_twice_in_member_zeros_files_keeps_what_it_computed(tmp_path):
     e = summary["ensemble"]
     assert e["complete"] is False and e["finished"] == 1
     assert {f["error"] for f in e["failed"]} == {"interrupted (Ctrl-C) before it finished"}
+
+
+@pytest.mark.parametrize("solver", ["cosim", "monolithic"])
+def test_a_member_recording_its_angles_only_steps_the_same_bits(solver):
+    """The other members record their Euler angles only (a tenth of a co-simulated step
+    less): reading fewer outputs changes no state, so their histories are those of a run
+    recording everything, to the bit."""
+    from orchestrator.results.records import AXES
+    from orchestrator.run.ensemble import member
+
+    path = PAPER / "fig19b_dynamics_leo_thermal.toml"
+    values = dict(load(path).values, **{"simulation.orbits": 0.3, "simulation.solver": solver,
+                                        "initial.rate_fraction": 1e-3 * (1 + 1e-7)})
+    full, lean = member(str(path), values), member(str(path), values, AXES)
+    assert full["complete"] and lean["complete"]
+    assert np.array_equal(full["history"].times, lean["history"].times)
+    assert np.array_equal(full["history"].angles, lean["history"].angles)
+    assert "energy_balance" in full["simulate"] and "energy_balance" not in lean["simulate"]

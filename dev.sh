@@ -10,6 +10,12 @@ VENV=.venv
 # (a 1e4 dot product took 4 ms threaded against 3 µs on one thread on this machine).
 export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 MAIN_SCENARIO=scenarios/paper/fig19b_dynamics_leo_thermal.toml
+# The install leaves compiling the bytecode to the first import (--no-compile below). An
+# environment that sets PYTHONDONTWRITEBYTECODE (this machine's does) would then compile numpy,
+# scipy, numba, matplotlib and distributed from source in every process of every run: imports
+# 2.1 s instead of 0.75 s, the main job with its twin 20.6 s instead of 15.6 s (2026-12-22).
+# The commands run here write it, into .venv and this clone's __pycache__ (ignored by git).
+unset PYTHONDONTWRITEBYTECODE
 # the main job runs beside its twin, nudged by 1e-7, so that its summary carries its own
 # predictability horizon (docs/predictability.md)
 MAIN_SETTINGS=(--set ensemble.members=2)

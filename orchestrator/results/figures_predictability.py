@@ -34,6 +34,11 @@ def ensemble(orbits: np.ndarray, env: Envelope, entry: dict[str, Any], path: Pat
         left.grid(True, alpha=0.3)
         spread = env.spread[:, k]
         shown = spread > 0
+        if not shown.any():             # no spread at all: a decade about the threshold
+            threshold = a["threshold_rad"]
+            right.set_yscale("log")
+            right.set_ylim(*((threshold / 10, threshold * 10) if threshold > 0
+                             else (1e-12, 1.0)))
         right.semilogy(orbits[shown], spread[shown], color=colour, linewidth=0.7)
         right.axhline(a["threshold_rad"], color="k", linestyle="--", linewidth=0.8,
                       label=f"{entry['fraction']:g} × amplitude")

@@ -124,21 +124,17 @@ class FigureWorker:
         """The worker ended: at once when it was sent nothing, otherwise when it has drawn
         what it was sent (``drawn``) and read the end of its input."""
         if self.process.returncode is None:
-            if not self.sent:
-                self.process.terminate()
-            else:
+            if self.sent:
                 self.drawn()
-            try:
-                self.process.stdin.close()
-            except OSError:
-                pass
-            try:
-                self.process.wait(WAIT_S)
-            except subprocess.TimeoutExpired:
+            else:
                 self.process.terminate()
-                self.process.wait()
         with contextlib.suppress(OSError):
-            self.process.stdin.close()
+            self.process.stdin.close()          # the end of its input: it exits
+        try:
+            self.process.wait(WAIT_S)
+        except subprocess.TimeoutExpired:
+            self.process.terminate()
+            self.process.wait()
         self.process.stdout.close()
 
     def __enter__(self) -> FigureWorker:

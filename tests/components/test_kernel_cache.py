@@ -71,6 +71,9 @@ def toy(tmp_path, monkeypatch, request):
     monkeypatch.syspath_prepend(str(tmp_path))
     monkeypatch.setattr(kernel_cache, "_said", set())
     monkeypatch.setattr(kernel_cache.log, "propagate", True)   # to caplog (fmus/facade.py)
+    # the toy's sources are rewritten within a second at the same size: a .pyc written for
+    # the first would pass Python's check (mtime in seconds, size) for the second
+    monkeypatch.setattr(sys, "dont_write_bytecode", True)
     name = "toy_" + re.sub(r"\W", "_", request.node.name)[:60]
     yield Toy(tmp_path, name)
     for module in [m for m in sys.modules if m.partition(".")[0] == name]:

@@ -200,7 +200,10 @@ def test_a_full_disk_costs_a_compile_not_a_failure(toy, tmp_path):
         from {toy.name}.caller import total
         print(total(np.arange(4.0)))
     """)
-    env = {**os.environ, "XDG_CACHE_HOME": os.environ["XDG_CACHE_HOME"]}
+    # no bytecode under the limit: Python would write a .pyc cut at 1 kB without an error,
+    # which every later import of that module fails on
+    env = {**os.environ, "XDG_CACHE_HOME": os.environ["XDG_CACHE_HOME"],
+           "PYTHONDONTWRITEBYTECODE": "1"}
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                           env=env, timeout=300)
     assert done.returncode == 0, done.stderr

@@ -43,8 +43,11 @@ print('loaded')
 """
 
 
-# writes beyond 1 kB fail from the FMU's instantiation on, as on a full disk (EFBIG for ENOSPC)
-FULL_DISK = ("import resource, signal; signal.signal(signal.SIGXFSZ, signal.SIG_IGN); "
+# writes beyond 1 kB fail from the FMU's instantiation on, as on a full disk (EFBIG for ENOSPC);
+# no bytecode then: Python would write a .pyc cut at 1 kB without an error (-I ignores
+# PYTHONDONTWRITEBYTECODE), which every later import of that module fails on
+FULL_DISK = ("import resource, signal, sys; sys.dont_write_bytecode = True; "
+             "signal.signal(signal.SIGXFSZ, signal.SIG_IGN); "
              "resource.setrlimit(resource.RLIMIT_FSIZE, (1000, resource.RLIM_INFINITY))")
 
 

@@ -288,13 +288,20 @@ def _file_size_limit(limit: int):
     return lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
 
 
+def _limited_env(tmp: Path) -> dict:
+    """``_env`` for a process under ``_file_size_limit``, writing no bytecode: Python writes a
+    .pyc cut at the limit without an error (one write, its short count unchecked), which every
+    later import of that module then fails on ("marshal data too short")."""
+    return _env(tmp) | {"PYTHONDONTWRITEBYTECODE": "1"}
+
+
 def test_a_file_size_limit_still_leaves_a_summary(small):
     """``ulimit -f 1``: no file over 1 KiB, so no summary (2.5 kB) was left at all. The
     reserve is made at the limit and the summary's head with the error written into it."""
     out = small.parent / "out"
     result = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(small),
                              "--out", str(out)], capture_output=True, text=True, cwd=REPO,
-                            env=_env(small.parent), preexec_fn=_file_size_limit(1024),
+                            env=_limited_env(small.parent), preexec_fn=_file_size_limit(1024),
                             timeout=600)
     assert result.returncode == 1, result.stderr[-2000:]
     assert "Traceback" not in result.stderr, result.stderr
@@ -313,7 +320,7 @@ def test_a_file_size_limit_while_extracting_is_a_failure_of_the_machine(tmp_path
         zf.writestr("SystemStructure.ssd", "<x/>" + " " * 20_000)
     result = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(archive),
                              "--out", str(tmp_path / "out")], capture_output=True, text=True,
-                            cwd=REPO, env=_env(tmp_path), preexec_fn=_file_size_limit(8192),
+                            cwd=REPO, env=_limited_env(tmp_path), preexec_fn=_file_size_limit(8192),
                             timeout=600)
     assert result.returncode == 1, result.stderr[-2000:]
     assert "File too large" in result.stderr and "file size limit (ulimit -f)" in \

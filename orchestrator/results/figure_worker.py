@@ -33,6 +33,7 @@ from typing import Any, Iterator
 import numpy as np
 
 from orchestrator.results import simulation_figures
+from orchestrator.safety import atomic
 
 WAIT_S = 600.0        # the longest wait for the worker's figures [s] before it is stopped
 DRAWN = b"\x01"       # a request's figures are written
@@ -84,7 +85,7 @@ class FigureWorker:
         the caller goes on."""
         shown = {k: entry[k] for k in ("angles", "fraction", "finished", "seed")}
         meta = {"kind": "ensemble", "title": title,
-                "entry": json.loads(json.dumps(shown, default=_plain))}
+                "entry": json.loads(json.dumps(shown, default=atomic.plain))}
         self._request(meta, {"orbits": orbits, "minimum": envelope.minimum,
                              "median": envelope.median, "maximum": envelope.maximum,
                              "std": envelope.std})
@@ -210,11 +211,6 @@ def _draw(data: bytes, out_dir: Path) -> None:
                                     [_figure(n) for n in meta["names"]])
         else:
             raise ValueError(f"no request of kind {meta['kind']!r}")
-
-
-def _plain(value: Any) -> Any:
-    """numpy scalars and arrays as plain Python for JSON."""
-    return value.tolist() if isinstance(value, (np.generic, np.ndarray)) else value
 
 
 def _figure(name: str) -> str:

@@ -29,7 +29,7 @@ from orchestrator.results.records import simulation_summary, slave_failure
 from orchestrator.run import ensemble, step_convergence
 from orchestrator.run.plan import RunPlan
 from orchestrator.run.statics import (DEFINITIONS, equilibrium_summary, modes_summary,
-                                      no_equilibrium, plain, solve)
+                                      no_equilibrium, solve)
 from orchestrator.run.sweep import run_sweep
 from orchestrator.safety import atomic, interrupts
 from orchestrator.safety.errors import MachineFailure
@@ -81,7 +81,7 @@ def _reserve_summary(path: Path, head: dict[str, Any]) -> None:
     unfinished = {"complete": False, "error": f"the run did not end (pid {os.getpid()}: still "
                   "running, or killed)"}
     try:
-        atomic.reserve(path, json.dumps(head | unfinished, indent=2, default=plain),
+        atomic.reserve(path, json.dumps(head | unfinished, indent=2, default=atomic.plain),
                        json.dumps(unfinished))
     except OSError as exc:
         raise MachineFailure(f"{path}: no room for the run's summary ({exc.strerror}): "
@@ -92,17 +92,17 @@ def _write_summary(path: Path, summary: dict[str, Any]) -> None:
     """summary.json written whole; on a full disk (or ``ulimit -f``) the failure added to
     its ``error`` and what fits of it written into its reserve."""
     try:
-        atomic.write_json(path, summary, default=plain)
+        atomic.write_json(path, summary, default=atomic.plain)
         return
     except OSError as exc:
         failure = f"summary.json: {type(exc).__name__}: {exc}"
     summary["error"] = f"{summary['error']}; then {failure}" if "error" in summary else failure
     summary["complete"] = False
-    whole = json.dumps(summary, indent=2, default=plain)
+    whole = json.dumps(summary, indent=2, default=atomic.plain)
     head = {k: summary[k] for k in ("scenario", "ssp", "complete", "error") if k in summary}
     cut = head | {"cut": f"the whole summary ({len(whole.encode()):,} bytes) did not fit in "
                   "the space reserved for it"}
-    for text in (whole, json.dumps(summary, default=plain), json.dumps(cut, default=plain)):
+    for text in (whole, json.dumps(summary, default=atomic.plain), json.dumps(cut, default=atomic.plain)):
         try:
             atomic.overwrite_reserved(path, text)
             return

@@ -5,11 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from components.structure.equilibrium import NoStableEquilibrium, solve_equilibrium
 from components.structure.floating_frame import FloatingFrameModel
 from components.structure.modes import natural_modes
+from orchestrator.safety.atomic import plain
 from orchestrator.scenario.file import Scenario
 
 DEFINITIONS = ("undamped", "gyroscopic")   # K φ = ω² M φ (the paper's); with G
@@ -55,10 +54,3 @@ def no_equilibrium(exc: NoStableEquilibrium) -> str:
     return text if text.startswith("no stable equilibrium") else f"no stable equilibrium: {text}"
 
 
-def plain(value: Any) -> Any:
-    """numpy scalars and arrays as plain Python for JSON."""
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    return value

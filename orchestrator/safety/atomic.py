@@ -21,6 +21,8 @@ import tempfile
 from pathlib import Path
 from typing import IO, Any, Callable, Iterator
 
+import numpy as np
+
 
 def _umask() -> int:
     mask = os.umask(0o022)
@@ -65,6 +67,15 @@ def write_text(path: Path, text: str) -> None:
     """``path`` holds ``text`` (UTF-8), whole."""
     with replacing(path) as handle:
         handle.write(text)
+
+
+def plain(value: Any) -> Any:
+    """numpy scalars and arrays as plain Python for JSON (``json.dumps(..., default=plain)``)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
 
 
 def write_json(path: Path, data: Any, default: Callable | None = None) -> None:
